@@ -1,0 +1,296 @@
+"""Orbit analysis: least-squares ellipse fit and whirl classification.
+
+Both functions work on plain numpy arrays (SI units in, the same units out) so that they can
+be used on a result dataset (see :mod:`rotordrop.analysis.metrics`) or on measured data.
+The exact rules are documented in ``docs/metrics.md``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = [
+    "fit_ellipse",
+    "whirl",
+    "WHIRL_TYPES",
+    "CONTACT_FRACTION_MOSTLY",
+    "MIN_REVOLUTIONS",
+    "MIN_FREQUENCY_RATIO",
+    "MIN_COHERENCE",
+    "ANGLE_RADIUS_FRACTION",
+    "MIN_DIRECT_POINTS",
+    "MAX_FIT_TO_SPAN",
+]
+
+#: The whirl types :func:`whirl` can return.
+WHIRL_TYPES = ("none", "bouncing", "forward", "backward", "rub")
+
+#: contact fraction at or above which the orbit is "mostly in contact" (rub vs bouncing).
+CONTACT_FRACTION_MOSTLY = 0.5
+#: a steady rotation needs at least this many net revolutions of the orbit ...
+MIN_REVOLUTIONS = 1.0
+#: ... a mean rate of at least this fraction of the mean spin speed (in magnitude) ...
+MIN_FREQUENCY_RATIO = 0.01
+#: ... and a coherence |net angle| / (total absolute angle travelled) of at least this.
+MIN_COHERENCE = 0.5
+#: samples closer to the centre than this fraction of the clearance carry no angle
+#: information (their polar angle is noise) and are left out of the rotation measure.
+ANGLE_RADIUS_FRACTION = 0.05
+#: fewer points than this: principal-component fallback instead of the direct fit.
+MIN_DIRECT_POINTS = 6
+#: a direct fit whose major axis exceeds this multiple of the data's span is rejected
+#: (near-collinear data give huge, meaningless ellipses) -> principal-component fallback.
+MAX_FIT_TO_SPAN = 3.0
+
+
+# --------------------------------------------------------------------------------------
+# ellipse fit
+# --------------------------------------------------------------------------------------
+
+
+def _clean_xy(x, y):
+    x = np.asarray(x, dtype=float).ravel()
+    y = np.asarray(y, dtype=float).ravel()
+    if x.shape != y.shape:
+        raise ValueError(f"x and y must have the same length ({x.size} != {y.size})")
+    ok = np.isfinite(x) & np.isfinite(y)
+    return x[ok], y[ok]
+
+
+def _nan_ellipse(method: str = "none") -> dict:
+    nan = float("nan")
+    return dict(center_x=nan, center_y=nan, major=nan, minor=nan, angle=nan, method=method)
+
+
+def _wrap_axis_angle(a: float) -> float:
+    """Angle of an axis (direction without sign) in (-pi/2, pi/2]."""
+    a = math.fmod(a, math.pi)
+    if a <= -math.pi / 2:
+        a += math.pi
+    elif a > math.pi / 2:
+        a -= math.pi
+    return a
+
+
+def _pca_ellipse(x: np.ndarray, y: np.ndarray) -> dict:
+    """Principal-component fallback: full axes 2*sqrt(2)*sigma along the principal axes.
+
+    For points spread evenly in phase over an ellipse with semi-axes a, b the standard
+    deviations along the axes are a/sqrt(2), b/sqrt(2), so 2*sqrt(2)*sigma is the full axis.
+    """
+    if x.size == 0:
+        return _nan_ellipse("pca")
+    cx, cy = float(np.mean(x)), float(np.mean(y))
+    if x.size == 1:
+        return dict(center_x=cx, center_y=cy, major=0.0, minor=0.0, angle=0.0, method="pca")
+    cov = np.cov(np.vstack([x - cx, y - cy]), bias=True)
+    w, v = np.linalg.eigh(cov)  # ascending
+    w = np.clip(w, 0.0, None)
+    major = 2.0 * math.sqrt(2.0) * math.sqrt(w[1])
+    minor = 2.0 * math.sqrt(2.0) * math.sqrt(w[0])
+    angle = _wrap_axis_angle(math.atan2(v[1, 1], v[0, 1])) if major > minor else 0.0
+    return dict(center_x=cx, center_y=cy, major=major, minor=minor, angle=angle, method="pca")
+
+
+def _direct_fit(u: np.ndarray, v: np.ndarray):
+    """Fitzgibbon/Pilu/Fisher direct ellipse fit in the numerically stable form of
+    Halir & Flusser (1998). Returns conic coefficients (A, B, C, D, E, F) of
+    A u^2 + B uv + C v^2 + D u + E v + F = 0, or None."""
+    D1 = np.column_stack([u * u, u * v, v * v])
+    D2 = np.column_stack([u, v, np.ones_like(u)])
+    S1 = D1.T @ D1
+    S2 = D1.T @ D2
+    S3 = D2.T @ D2
+    try:
+        T = -np.linalg.solve(S3, S2.T)
+    except np.linalg.LinAlgError:
+        return None
+    M = S1 + S2 @ T
+    # premultiply by inv(C1), C1 = [[0, 0, 2], [0, -1, 0], [2, 0, 0]]
+    M = np.vstack([M[2] / 2.0, -M[1], M[0] / 2.0])
+    try:
+        evals, evecs = np.linalg.eig(M)
+    except np.linalg.LinAlgError:
+        return None
+    evecs = np.real(evecs)
+    cond = 4.0 * evecs[0] * evecs[2] - evecs[1] ** 2
+    good = np.flatnonzero(cond > 0)
+    if good.size == 0:
+        return None
+    # exactly one eigenvector satisfies the constraint in exact arithmetic; with noise take
+    # the one with the smallest |eigenvalue| (the least-squares minimiser).
+    k = good[np.argmin(np.abs(np.real(evals[good])))]
+    a1 = evecs[:, k]
+    return np.concatenate([a1, T @ a1])
+
+
+def _conic_to_ellipse(coef):
+    A, B, C, D, E, F = (float(c) for c in coef)
+    Q = np.array([[A, B / 2.0], [B / 2.0, C]])
+    try:
+        c0 = np.linalg.solve(2.0 * Q, [-D, -E])
+    except np.linalg.LinAlgError:
+        return None
+    F0 = F + 0.5 * (D * c0[0] + E * c0[1])
+    lam, vec = np.linalg.eigh(Q)  # ascending
+    if lam[0] * lam[1] <= 0:
+        return None
+    s = -F0 / lam
+    if np.any(s <= 0) or not np.all(np.isfinite(s)):
+        return None
+    semi = np.sqrt(s)
+    i_major = int(np.argmax(semi))
+    major, minor = 2.0 * float(semi[i_major]), 2.0 * float(semi[1 - i_major])
+    angle = math.atan2(vec[1, i_major], vec[0, i_major])
+    return float(c0[0]), float(c0[1]), float(major), float(minor), _wrap_axis_angle(angle)
+
+
+def fit_ellipse(x, y) -> dict:
+    """Least-squares ellipse through the points (x, y).
+
+    Direct method of Fitzgibbon, Pilu & Fisher (1999) in the numerically stable form of
+    Halir & Flusser (1998), applied to centred and scaled data. Returns a dict with
+    ``center_x``, ``center_y`` (input unit), ``major``, ``minor`` (FULL axis lengths, i.e.
+    diameters, input unit; major >= minor), ``angle`` (direction of the major axis from +x,
+    rad, in (-pi/2, pi/2]; 0 for a circle) and ``method`` (``"direct"`` or ``"pca"``).
+
+    Fallback to principal components (full axes 2*sqrt(2)*sigma) for fewer than
+    ``MIN_DIRECT_POINTS`` finite points, a degenerate (e.g. collinear) set, a conic that is
+    not an ellipse, or a fitted major axis longer than ``MAX_FIT_TO_SPAN`` times the data
+    span. NaN/inf points are dropped; no points gives all-NaN values.
+    """
+    x, y = _clean_xy(x, y)
+    n = x.size
+    if n == 0:
+        return _nan_ellipse()
+    if n < MIN_DIRECT_POINTS:
+        return _pca_ellipse(x, y)
+    mx, my = float(np.mean(x)), float(np.mean(y))
+    scale = float(max(np.std(x), np.std(y)))
+    if not scale > 0 or not math.isfinite(scale):
+        return _pca_ellipse(x, y)
+    u, v = (x - mx) / scale, (y - my) / scale
+    coef = _direct_fit(u, v)
+    res = _conic_to_ellipse(coef) if coef is not None else None
+    if res is None:
+        return _pca_ellipse(x, y)
+    cu, cv, major, minor, angle = res
+    span = max(np.ptp(u), np.ptp(v), np.hypot(np.ptp(u), np.ptp(v)))
+    if not (major <= MAX_FIT_TO_SPAN * span):
+        return _pca_ellipse(x, y)
+    if major - minor <= 1e-9 * major:
+        angle = 0.0
+    return dict(
+        center_x=mx + scale * cu,
+        center_y=my + scale * cv,
+        major=scale * major,
+        minor=scale * minor,
+        angle=angle,
+        method="direct",
+    )
+
+
+# --------------------------------------------------------------------------------------
+# whirl classification
+# --------------------------------------------------------------------------------------
+
+
+def _interval_weights(t: np.ndarray) -> np.ndarray:
+    """Time each sample stands for (left-rectangle: sample i holds over [t_i, t_{i+1}))."""
+    if t.size < 2:
+        return np.ones_like(t)
+    dt = np.diff(t)
+    return np.append(dt, dt[-1])
+
+
+def whirl(x, y, t, spin_speed, contact=None, clearance=None) -> dict:
+    """Classify the orbit (x, y)(t) of a rotor in a clearance after its first contact.
+
+    Parameters: ``x``, ``y`` the orbit (m) relative to the clearance centre; ``t`` time (s);
+    ``spin_speed`` rotor spin speed (rad/s, array over t or scalar; positive = about +z);
+    ``contact`` the contact flag over t (truthy = touching); if None, contact is
+    ``hypot(x, y) >= clearance``; ``clearance`` the radial clearance (m), used for that and to
+    leave samples with ``hypot(x, y) < ANGLE_RADIUS_FRACTION * clearance`` out of the
+    rotation measure.
+
+    Returns ``dict(type, frequency_ratio, contact_fraction, revolutions)``:
+
+    - window: from the first contact sample to the end of the record;
+    - ``contact_fraction``: time-weighted share of the window in contact (0 if never);
+    - ``revolutions``: net turns of the orbit's unwrapped polar angle over the window
+      (signed, + = counter-clockwise about +z);
+    - ``frequency_ratio``: mean rate of the unwrapped polar angle (net change / duration)
+      divided by the mean spin speed over the window (signed: > 0 turning with the spin);
+      NaN without contact, with fewer than 2 usable samples, or with zero mean spin;
+    - ``type``: ``none`` if never in contact; otherwise the rotation is *steady* when
+      |revolutions| >= MIN_REVOLUTIONS, |frequency_ratio| >= MIN_FREQUENCY_RATIO and
+      coherence (|net angle| / total absolute angle travelled) >= MIN_COHERENCE; steady ->
+      ``forward`` (ratio > 0) or ``backward`` (ratio < 0); not steady -> ``rub`` if
+      contact_fraction >= CONTACT_FRACTION_MOSTLY, else ``bouncing``.
+
+    The polar angle is unwrapped sample to sample, so the output rate must resolve the whirl
+    (less than half a turn between samples), otherwise the rate is aliased.
+    """
+    x = np.asarray(x, dtype=float).ravel()
+    y = np.asarray(y, dtype=float).ravel()
+    t = np.asarray(t, dtype=float).ravel()
+    if not (x.shape == y.shape == t.shape):
+        raise ValueError("x, y and t must have the same length")
+    spin = np.broadcast_to(np.asarray(spin_speed, dtype=float), t.shape).astype(float)
+    r = np.hypot(x, y)
+    if contact is None:
+        if clearance is None:
+            raise ValueError("give contact or clearance")
+        c = np.nan_to_num(r, nan=-np.inf) >= float(clearance)
+    else:
+        c = np.broadcast_to(np.asarray(contact), t.shape)
+        c = np.nan_to_num(c.astype(float), nan=0.0) > 0.5
+
+    nan = float("nan")
+    if t.size == 0 or not np.any(c):
+        return dict(type="none", frequency_ratio=nan, contact_fraction=0.0, revolutions=0.0)
+
+    i0 = int(np.argmax(c))
+    tw, xw, yw, rw, cw, sw = t[i0:], x[i0:], y[i0:], r[i0:], c[i0:], spin[i0:]
+    w = _interval_weights(tw)
+    contact_fraction = float(np.sum(w * cw) / np.sum(w)) if np.sum(w) > 0 else 1.0
+
+    ok = np.isfinite(xw) & np.isfinite(yw) & np.isfinite(tw)
+    if clearance is not None and float(clearance) > 0:
+        ok &= rw >= ANGLE_RADIUS_FRACTION * float(clearance)
+    else:
+        ok &= rw > 0
+    ratio, revolutions, coherence = nan, 0.0, 0.0
+    if np.count_nonzero(ok) >= 2:
+        phi = np.unwrap(np.arctan2(yw[ok], xw[ok]))
+        tt = tw[ok]
+        dphi = np.diff(phi)
+        net = float(phi[-1] - phi[0])
+        total = float(np.sum(np.abs(dphi)))
+        revolutions = net / (2.0 * math.pi)
+        coherence = abs(net) / total if total > 0 else 0.0
+        duration = float(tt[-1] - tt[0])
+        mean_spin = float(np.nanmean(sw))
+        if duration > 0 and math.isfinite(mean_spin) and mean_spin != 0.0:
+            ratio = (net / duration) / mean_spin
+
+    steady = (
+        abs(revolutions) >= MIN_REVOLUTIONS
+        and math.isfinite(ratio)
+        and abs(ratio) >= MIN_FREQUENCY_RATIO
+        and coherence >= MIN_COHERENCE
+    )
+    if steady:
+        kind = "forward" if ratio > 0 else "backward"
+    elif contact_fraction >= CONTACT_FRACTION_MOSTLY:
+        kind = "rub"
+    else:
+        kind = "bouncing"
+    return dict(
+        type=kind,
+        frequency_ratio=float(ratio),
+        contact_fraction=contact_fraction,
+        revolutions=float(revolutions),
+    )

@@ -1,0 +1,209 @@
+"""Command line: `rotordrop run | presets | show | bearing | sweep | paper | report`."""
+
+from __future__ import annotations
+
+import functools
+import json
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from .errors import InputError, SolverError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True,
+                  help="rotordrop: rotor drops onto touchdown bearings of AMB machines.")
+console = Console()
+err_console = Console(stderr=True)
+
+DEFAULT_PRESET = "Pang2023"
+
+# the summary rows printed after a run: (key, label, scale, unit shown)
+SUMMARY_ROWS = [
+    ("first_axial_contact_time_s", "first axial contact", 1e3, "ms"),
+    ("peak_axial_force_N", "peak axial force", 1, "N"),
+    ("mean_axial_force_after_0p1s_N", "mean axial force after 0.1 s", 1, "N"),
+    ("settled_axial_force_N", "settled axial force (last 10 %)", 1, "N"),
+    ("peak_radial_force_upper_N", "peak radial force, upper", 1, "N"),
+    ("peak_radial_force_lower_N", "peak radial force, lower", 1, "N"),
+    ("orbit_max_radius_upper_m", "orbit max radius, upper", 1e3, "mm"),
+    ("orbit_major_upper_m", "orbit ellipse major, upper", 1e3, "mm"),
+    ("orbit_minor_upper_m", "orbit ellipse minor, upper", 1e3, "mm"),
+    ("ring_spinup_time_upper_s", "ring spin-up time, upper", 1, "s"),
+    ("ring_spinup_time_lower_s", "ring spin-up time, lower", 1, "s"),
+    ("whirl_upper", "whirl, upper", None, ""),
+    ("whirl_lower", "whirl, lower", None, ""),
+    ("max_ball_load_upper_N", "max ball load, upper", 1, "N"),
+    ("max_hertz_pressure_upper_Pa", "max Hertz pressure, upper", 1e-6, "MPa"),
+    ("max_rotor_axial_displacement_m", "max rotor axial displacement", 1e3, "mm"),
+    ("energy_residual_relative", "energy residual / dissipated", 1, ""),
+    ("solver_steps", "solver steps", None, ""),
+    ("wall_time_s", "wall time", 1, "s"),
+]
+
+
+def _user_errors(fn):
+    """Bad input: one clear line and exit status 2, no traceback."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except InputError as exc:
+            err_console.print(f"[bold red]error:[/] {exc}", highlight=False)
+            raise typer.Exit(2) from None
+
+    return wrapper
+
+
+def _overrides(sets: Optional[List[str]]) -> dict:
+    from .scenario import parse_override
+
+    return dict(parse_override(s) for s in (sets or []))
+
+
+def _fmt(value, scale):
+    if value is None:
+        return "—"
+    if isinstance(value, str) or scale is None:
+        return str(value)
+    if isinstance(value, bool):
+        return str(value)
+    v = value * scale
+    return f"{v:.4g}"
+
+
+def _summary_table(summary: dict, title: str) -> Table:
+    table = Table(title=title)
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    table.add_column("unit")
+    for key, label, scale, unit in SUMMARY_ROWS:
+        if key in summary:
+            table.add_row(label, _fmt(summary[key], scale), unit)
+    return table
+
+
+@app.command()
+@_user_errors
+def run(
+    scenario: str = typer.Argument(DEFAULT_PRESET, help="preset name or scenario TOML file"),
+    set_: Optional[List[str]] = typer.Option(None, "--set", help="override a field: path=value, e.g. rotor.mass='50 kg'"),
+    out: Path = typer.Option(Path("runs/latest"), "--out", help="output directory"),
+    figures: bool = typer.Option(True, "--figures/--no-figures", help="write PNG figures"),
+    progress: bool = typer.Option(True, "--progress/--no-progress"),
+):
+    """Simulate one drop and write results.nc, summary.json and figures."""
+    from .scenario import load_scenario
+    from .simulate import simulate
+
+    sc = load_scenario(scenario, _overrides(set_))
+    console.print(f"[bold]{sc.name}[/]: {sc.drop.duration:g} s after the AMB failure at "
+                  f"{sc.drop.speed * 30 / 3.141592653589793:.0f} r/min")
+    try:
+        result = simulate(sc, progress=progress and sys.stderr.isatty())
+    except SolverError as exc:
+        if exc.partial is not None:
+            exc.partial.save(out, figures=figures)
+            err_console.print(f"[bold red]solver failed:[/] {exc}\npartial results written to {out}")
+        else:
+            err_console.print(f"[bold red]solver failed:[/] {exc}")
+        raise typer.Exit(1) from None
+    result.save(out, figures=figures)
+    console.print(_summary_table(result.summary, f"{sc.name} — summary"))
+    console.print(f"results in [bold]{out}[/] (results.nc, summary.json{', figures' if figures else ''})")
+
+
+@app.command()
+def presets():
+    """List the presets."""
+    from .scenario import list_presets
+
+    table = Table(title="presets")
+    table.add_column("name")
+    table.add_column("description")
+    for name, desc in list_presets().items():
+        table.add_row(name, desc)
+    console.print(table)
+
+
+@app.command()
+@_user_errors
+def show(
+    scenario: str = typer.Argument(DEFAULT_PRESET, help="preset name or scenario TOML file"),
+    set_: Optional[List[str]] = typer.Option(None, "--set", help="override a field: path=value"),
+):
+    """Print the fully resolved scenario (SI units) as TOML."""
+    from .scenario import load_scenario
+
+    sc = load_scenario(scenario, _overrides(set_))
+    typer.echo("# rotordrop resolved scenario; every number in SI (m, kg, s, N, rad)")
+    typer.echo(sc.to_toml())
+
+
+@app.command()
+@_user_errors
+def bearing(
+    name: str = typer.Argument(..., help="catalogue name, e.g. 71913C"),
+    axial: float = typer.Option(0.0, "--axial", help="axial load (N, pushing the inner ring down)"),
+    radial: float = typer.Option(0.0, "--radial", help="radial load (N)"),
+    pair: bool = typer.Option(False, "--pair", help="a face-to-face pair instead of one bearing"),
+):
+    """The bearing calculator: ball loads, contact angles, Hertz pressure, stiffness."""
+    from .bearings.calculator import calculate, format_table
+
+    result = calculate(name, axial, radial, arrangement="pair" if pair else "single")
+    console.print(format_table(result))
+
+
+@app.command()
+@_user_errors
+def sweep(
+    study: Path = typer.Argument(..., help="study TOML file"),
+    out: Optional[Path] = typer.Option(None, "--out", help="study directory (default runs/<study name>)"),
+    executor: str = typer.Option("processes", "--executor", help="serial | processes | dask"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="address of a running dask scheduler"),
+    resume: bool = typer.Option(False, "--resume", help="continue an interrupted study"),
+    workers: Optional[int] = typer.Option(None, "--workers", help="processes (default: all cores)"),
+):
+    """Run a parameter study (grid, zip or random) and store its metrics case by case."""
+    from .studies import run_study
+
+    path = run_study(study, out, executor=executor, scheduler=scheduler, resume=resume, workers=workers)
+    console.print(f"study written to [bold]{path}[/]")
+
+
+@app.command()
+@_user_errors
+def paper(
+    out: Path = typer.Option(Path("runs/paper"), "--out", help="study directory"),
+    executor: str = typer.Option("processes", "--executor", help="serial | processes | dask"),
+    resume: bool = typer.Option(False, "--resume"),
+    quick: bool = typer.Option(False, "--quick", help="a reduced grid (for a quick look)"),
+):
+    """Reproduce the seed paper's study (Tables 2–4 × eccentric angles) and its comparison table."""
+    from .studies import run_paper
+
+    path = run_paper(out, executor=executor, resume=resume, quick=quick)
+    console.print(f"paper study written to [bold]{path}[/]")
+
+
+@app.command()
+@_user_errors
+def report(directory: Path = typer.Argument(..., help="a run or study directory")):
+    """Write an HTML report of a run or a study."""
+    from .report.html import write_report
+
+    path = write_report(directory)
+    console.print(f"report: [bold]{path}[/]")
+
+
+def main():  # pragma: no cover
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

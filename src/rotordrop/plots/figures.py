@@ -1,0 +1,285 @@
+"""Figures of one drop, drawn from a result dataset (see docs/dev/contracts.md).
+
+Every function takes the `xarray.Dataset` of a run and returns a `matplotlib.figure.Figure`
+built without pyplot, so nothing is registered in pyplot's global figure manager and figures
+are freed with their last reference. Lengths are shown in mm, forces in N, speeds in r/min,
+energies in J.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+__all__ = [
+    "plot_orbits",
+    "plot_forces",
+    "plot_axial_displacement",
+    "plot_speeds",
+    "plot_energy",
+    "plot_orbit_3d",
+    "plot_housing_force",
+    "save_run_figures",
+    "FIGURE_FILES",
+]
+
+MM_PER_M = 1e3
+RPM_PER_RAD_S = 60.0 / (2.0 * np.pi)
+DPI = 120
+
+_BEARING_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
+
+
+def _new_figure(width: float = 8.0, height: float = 5.0) -> Figure:
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)  # Agg canvas attached explicitly: no pyplot, no backend switching
+    return fig
+
+
+def _title(ds: xr.Dataset, what: str) -> str:
+    name = ds.attrs.get("scenario_name")
+    return f"{name}: {what}" if name else what
+
+
+def _time_axis(ds: xr.Dataset) -> tuple[np.ndarray, str]:
+    """Time values and axis label; milliseconds for drops shorter than a second."""
+    t = np.asarray(ds["time"].values, dtype=float)
+    span = float(np.nanmax(t) - np.nanmin(t)) if t.size else 0.0
+    if span < 1.0:
+        return t * 1e3, "time [ms]"
+    return t, "time [s]"
+
+
+def _bearings(ds: xr.Dataset) -> list[str]:
+    if "bearing" in ds.coords:
+        return [str(b) for b in ds["bearing"].values]
+    return []
+
+
+def _at_bearing(ds: xr.Dataset, name: str, bearing: str) -> np.ndarray:
+    return np.asarray(ds[name].sel(bearing=bearing).values, dtype=float)
+
+
+def _upper_bearing(ds: xr.Dataset) -> str:
+    bearings = _bearings(ds)
+    if "upper" in bearings:
+        return "upper"
+    if not bearings:
+        raise ValueError("dataset has no 'bearing' coordinate")
+    return bearings[0]
+
+
+def _radial_clearance(ds: xr.Dataset, bearing: str) -> float | None:
+    if "radial_clearance" not in ds:
+        return None
+    value = float(ds["radial_clearance"].sel(bearing=bearing).values)
+    return value if np.isfinite(value) else None
+
+
+def _circle(radius: float, n: int = 361) -> tuple[np.ndarray, np.ndarray]:
+    phi = np.linspace(0.0, 2.0 * np.pi, n)
+    return radius * np.cos(phi), radius * np.sin(phi)
+
+
+def _colour(i: int) -> str:
+    return _BEARING_COLOURS[i % len(_BEARING_COLOURS)]
+
+
+def plot_orbits(ds: xr.Dataset) -> Figure:
+    """Rotor axis orbit at each bearing plane (one panel per bearing), mm, equal aspect.
+
+    The radial clearance circle of each bearing is drawn dashed (label "clearance").
+    """
+    bearings = _bearings(ds)
+    n = max(len(bearings), 1)
+    fig = _new_figure(4.6 * n, 4.8)
+    axes = fig.subplots(1, n, squeeze=False)[0]
+    for i, (ax, bearing) in enumerate(zip(axes, bearings)):
+        x = _at_bearing(ds, "orbit_x", bearing) * MM_PER_M
+        y = _at_bearing(ds, "orbit_y", bearing) * MM_PER_M
+        ax.plot(x, y, color=_colour(i), lw=0.8, label="rotor axis")
+        if x.size:
+            ax.plot(x[:1], y[:1], "o", color="black", ms=4, label="start")
+        clearance = _radial_clearance(ds, bearing)
+        if clearance is not None:
+            cx, cy = _circle(clearance * MM_PER_M)
+            ax.plot(cx, cy, "k--", lw=1.0, label="clearance")
+        ax.axhline(0.0, color="0.8", lw=0.5, zorder=0)
+        ax.axvline(0.0, color="0.8", lw=0.5, zorder=0)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("x [mm]")
+        ax.set_ylabel("y [mm]")
+        ax.set_title(f"{bearing} bearing")
+        ax.legend(loc="upper right", fontsize="small")
+    fig.suptitle(_title(ds, "rotor orbit at the bearing planes"))
+    return fig
+
+
+def plot_forces(ds: xr.Dataset) -> Figure:
+    """Axial contact force of the upper bearing and radial contact force of each bearing, N."""
+    t, tlabel = _time_axis(ds)
+    upper = _upper_bearing(ds)
+    fig = _new_figure(8.0, 6.0)
+    ax_axial, ax_radial = fig.subplots(2, 1, sharex=True)
+    ax_axial.plot(t, _at_bearing(ds, "axial_force", upper), color="tab:blue", lw=0.8)
+    ax_axial.set_ylabel("axial force [N]")
+    ax_axial.set_title(f"axial contact force, {upper} bearing")
+    for i, bearing in enumerate(_bearings(ds)):
+        ax_radial.plot(t, _at_bearing(ds, "radial_force", bearing), color=_colour(i), lw=0.8,
+                       label=f"{bearing}")
+    ax_radial.set_ylabel("radial force [N]")
+    ax_radial.set_xlabel(tlabel)
+    ax_radial.set_title("radial contact force")
+    ax_radial.legend(loc="upper right", fontsize="small")
+    for ax in (ax_axial, ax_radial):
+        ax.grid(True, lw=0.3)
+    fig.suptitle(_title(ds, "contact forces"))
+    return fig
+
+
+def plot_axial_displacement(ds: xr.Dataset) -> Figure:
+    """Rotor axial displacement (z up) in mm with the axial clearance line at −Δa."""
+    t, tlabel = _time_axis(ds)
+    fig = _new_figure(8.0, 4.5)
+    ax = fig.subplots()
+    ax.plot(t, np.asarray(ds["rotor_z"].values, dtype=float) * MM_PER_M, color="tab:blue",
+            lw=0.9, label="rotor z")
+    clearance = ds.attrs.get("axial_clearance_m")
+    if clearance is not None and np.isfinite(float(clearance)):
+        ax.axhline(-float(clearance) * MM_PER_M, color="black", ls="--", lw=1.0,
+                   label=f"axial clearance −Δa = −{float(clearance) * MM_PER_M:.3g} mm")
+    ax.set_xlabel(tlabel)
+    ax.set_ylabel("axial displacement z [mm]")
+    ax.grid(True, lw=0.3)
+    ax.legend(loc="upper right", fontsize="small")
+    fig.suptitle(_title(ds, "rotor axial displacement"))
+    return fig
+
+
+def plot_speeds(ds: xr.Dataset) -> Figure:
+    """Rotor spin speed and inner-ring speeds in r/min."""
+    t, tlabel = _time_axis(ds)
+    fig = _new_figure(8.0, 4.5)
+    ax = fig.subplots()
+    ax.plot(t, np.asarray(ds["rotor_speed"].values, dtype=float) * RPM_PER_RAD_S, color="black",
+            lw=1.0, label="rotor")
+    if "ring_speed" in ds:
+        for i, bearing in enumerate(_bearings(ds)):
+            ax.plot(t, _at_bearing(ds, "ring_speed", bearing) * RPM_PER_RAD_S, color=_colour(i),
+                    lw=0.9, label=f"inner ring, {bearing}")
+    ax.set_xlabel(tlabel)
+    ax.set_ylabel("speed [r/min]")
+    ax.grid(True, lw=0.3)
+    ax.legend(loc="best", fontsize="small")
+    fig.suptitle(_title(ds, "rotor and inner-ring speeds"))
+    return fig
+
+
+_ENERGY_TERMS = (
+    ("energy_kinetic", "kinetic"),
+    ("energy_potential", "potential"),
+    ("energy_dissipated", "dissipated"),
+    ("work_external", "external work"),
+)
+
+
+def plot_energy(ds: xr.Dataset) -> Figure:
+    """Energy audit in J: the terms in the upper panel, the residual in the lower one.
+
+    The residual gets its own panel because it is orders of magnitude smaller than the terms.
+    """
+    t, tlabel = _time_axis(ds)
+    fig = _new_figure(8.0, 6.0)
+    ax_terms, ax_residual = fig.subplots(2, 1, sharex=True, height_ratios=(2, 1))
+    for name, label in _ENERGY_TERMS:
+        if name in ds:
+            ax_terms.plot(t, np.asarray(ds[name].values, dtype=float), lw=0.9, label=label)
+    ax_terms.set_ylabel("energy [J]")
+    ax_terms.legend(loc="best", fontsize="small")
+    if "energy_residual" in ds:
+        ax_residual.plot(t, np.asarray(ds["energy_residual"].values, dtype=float), color="tab:red",
+                         lw=0.9, label="residual")
+        ax_residual.legend(loc="best", fontsize="small")
+    ax_residual.set_ylabel("residual [J]")
+    ax_residual.set_xlabel(tlabel)
+    for ax in (ax_terms, ax_residual):
+        ax.grid(True, lw=0.3)
+    fig.suptitle(_title(ds, "energy audit"))
+    return fig
+
+
+def plot_orbit_3d(ds: xr.Dataset) -> Figure:
+    """Rotor axis at the upper bearing plane in space: x, y (mm) against time.
+
+    The clearance cylinder is outlined by dashed circles at the first and last sample.
+    """
+    t, tlabel = _time_axis(ds)
+    upper = _upper_bearing(ds)
+    x = _at_bearing(ds, "orbit_x", upper) * MM_PER_M
+    y = _at_bearing(ds, "orbit_y", upper) * MM_PER_M
+    fig = _new_figure(7.5, 6.0)
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(t, x, y, color="tab:blue", lw=0.7, label="rotor axis")
+    clearance = _radial_clearance(ds, upper)
+    if clearance is not None and t.size:
+        cx, cy = _circle(clearance * MM_PER_M)
+        for i, tt in enumerate((t[0], t[-1])):
+            ax.plot(np.full_like(cx, tt), cx, cy, "k--", lw=0.8,
+                    label="clearance" if i == 0 else None)
+    ax.set_xlabel(tlabel)
+    ax.set_ylabel("x [mm]")
+    ax.set_zlabel("y [mm]")
+    ax.set_title(f"{upper} bearing plane")
+    ax.legend(loc="upper left", fontsize="small")
+    fig.suptitle(_title(ds, "rotor orbit in time"))
+    return fig
+
+
+def plot_housing_force(ds: xr.Dataset) -> Figure:
+    """Force into the housing support (load-cell reading), axial (down positive) and radial, N."""
+    t, tlabel = _time_axis(ds)
+    fig = _new_figure(8.0, 6.0)
+    ax_axial, ax_radial = fig.subplots(2, 1, sharex=True)
+    for i, bearing in enumerate(_bearings(ds)):
+        ax_axial.plot(t, _at_bearing(ds, "housing_force_axial", bearing), color=_colour(i),
+                      lw=0.8, label=bearing)
+        ax_radial.plot(t, _at_bearing(ds, "housing_force_radial", bearing), color=_colour(i),
+                       lw=0.8, label=bearing)
+    ax_axial.set_ylabel("axial force [N]")
+    ax_axial.set_title("axial (positive downward)")
+    ax_radial.set_ylabel("radial force [N]")
+    ax_radial.set_title("radial")
+    ax_radial.set_xlabel(tlabel)
+    for ax in (ax_axial, ax_radial):
+        ax.grid(True, lw=0.3)
+        ax.legend(loc="upper right", fontsize="small")
+    fig.suptitle(_title(ds, "force into the housing"))
+    return fig
+
+
+FIGURE_FILES = {
+    "orbit.png": plot_orbits,
+    "forces.png": plot_forces,
+    "axial_displacement.png": plot_axial_displacement,
+    "speeds.png": plot_speeds,
+    "energy.png": plot_energy,
+    "orbit_3d.png": plot_orbit_3d,
+    "housing_force.png": plot_housing_force,
+}
+
+
+def save_run_figures(ds: xr.Dataset, outdir: str | Path, *, dpi: int = DPI) -> list[Path]:
+    """Write the run figures as PNG files into `outdir` (created if needed); return their paths."""
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for filename, plot in FIGURE_FILES.items():
+        fig = plot(ds)
+        path = outdir / filename
+        fig.savefig(path, dpi=dpi, format="png")
+        written.append(path)
+    return written

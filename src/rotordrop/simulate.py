@@ -1,0 +1,208 @@
+"""One drop, end to end: Scenario -> Model -> integration -> Result (xarray) -> summary."""
+
+from __future__ import annotations
+
+import json
+import math
+from contextlib import nullcontext
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from .errors import SolverError
+from .scenario import Scenario, load_scenario
+from .solve import layout as L
+from .solve.integrate import Integration, integrate
+from .solve.kernel import observe
+from .solve.model import Model, build_model
+
+_BEARING_VARS = {
+    # name: (observable index, units, long name)
+    "axial_force": (L.O_FAX, "N", "axial contact force (sum of the pad normal forces)"),
+    "radial_force": (L.O_FRAD, "N", "radial contact force (magnitude of the summed bore normal forces)"),
+    "friction_force": (L.O_FFRIC, "N", "magnitude of the summed friction force"),
+    "friction_power": (L.O_PFRIC, "W", "friction dissipation rate"),
+    "slip_speed": (L.O_SLIP, "m/s", "normal-force-weighted mean slip speed of the touching points"),
+    "contact_axial": (L.O_CAX, "1", "1 while any pad segment touches"),
+    "contact_radial": (L.O_CRAD, "1", "1 while any bore slice touches"),
+    "penetration_axial": (L.O_PENAX, "m", "largest pad-face penetration (negative: gap)"),
+    "penetration_radial": (L.O_PENRAD, "m", "largest bore penetration (negative: gap)"),
+    "max_ball_load": (L.O_QMAX, "N", "largest ball load"),
+    "max_hertz_pressure": (L.O_PMAX, "Pa", "largest Hertz pressure of the ball contacts"),
+    "housing_force_axial": (L.O_HAX, "N", "axial force into the housing support, positive downward"),
+    "housing_force_radial": (L.O_HRAD, "N", "radial force into the housing support"),
+}
+
+
+@dataclass
+class Result:
+    """A drop's time histories (`dataset`) and metrics (`summary`)."""
+
+    dataset: xr.Dataset
+    summary: dict
+    model: Model | None = None
+
+    def save(self, out_dir, figures: bool = True) -> Path:
+        """Write results.nc, summary.json and (optionally) the PNG figures into out_dir."""
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        self.dataset.to_netcdf(out / "results.nc", engine="h5netcdf")
+        (out / "summary.json").write_text(json.dumps(self.summary, indent=2, allow_nan=False) + "\n")
+        if figures:
+            from .plots.figures import save_run_figures
+
+            save_run_figures(self.dataset, out)
+        return out
+
+    def plot(self, out_dir):
+        from .plots.figures import save_run_figures
+
+        return save_run_figures(self.dataset, out_dir)
+
+
+def _var(data, dims, units, long_name):
+    return xr.Variable(dims, data, attrs={"units": units, "long_name": long_name})
+
+
+def build_dataset(model: Model, run: Integration) -> xr.Dataset:
+    """Assemble the result Dataset (docs/dev/contracts.md) from the sampled states."""
+    t, y = run.t, run.y
+    n = t.size
+    obs = np.full((n, L.N_OBS), np.nan)
+    if n:
+        observe(t, y, model.p, obs)
+    sc = model.scenario
+    time_ = ("time",)
+    tb = ("time", "bearing")
+    v = {}
+    v["rotor_x"] = _var(y[:, L.X], time_, "m", "rotor geometric axis x at the CoM height")
+    v["rotor_y"] = _var(y[:, L.Y], time_, "m", "rotor geometric axis y at the CoM height")
+    v["rotor_z"] = _var(y[:, L.Z], time_, "m", "rotor axial displacement from the levitated position (up)")
+    v["rotor_theta_x"] = _var(y[:, L.THX], time_, "rad", "tilt of the geometric axis about x")
+    v["rotor_theta_y"] = _var(y[:, L.THY], time_, "rad", "tilt of the geometric axis about y")
+    v["rotor_speed"] = _var(y[:, L.OMEGA], time_, "rad/s", "rotor spin speed")
+    per = {k: np.empty((n, L.N_BEARINGS)) for k in
+           ("orbit_x", "orbit_y", "orbit_rel_x", "orbit_rel_y", "ring_x", "ring_y", "ring_z",
+            "ring_speed", "friction_energy")}
+    for b, geo in enumerate(model.bearings):
+        s = L.sb(b)
+        h = geo.height
+        ox = y[:, L.X] + h * y[:, L.THY]
+        oy = y[:, L.Y] - h * y[:, L.THX]
+        per["orbit_x"][:, b] = ox - y[:, s + L.XH]
+        per["orbit_y"][:, b] = oy - y[:, s + L.YH]
+        per["orbit_rel_x"][:, b] = ox - y[:, s + L.XB]
+        per["orbit_rel_y"][:, b] = oy - y[:, s + L.YB]
+        per["ring_x"][:, b] = y[:, s + L.XB]
+        per["ring_y"][:, b] = y[:, s + L.YB]
+        per["ring_z"][:, b] = y[:, s + L.ZB]
+        per["ring_speed"][:, b] = y[:, s + L.WB]
+        q = L.Q0 + b * L.NQB
+        per["friction_energy"][:, b] = y[:, q + L.D_FRICTION_AXIAL] + y[:, q + L.D_FRICTION_RADIAL]
+    long = {
+        "orbit_x": ("m", "rotor axis x at the bearing plane, relative to the housing centre"),
+        "orbit_y": ("m", "rotor axis y at the bearing plane, relative to the housing centre"),
+        "orbit_rel_x": ("m", "rotor axis x at the bearing plane, relative to the inner-ring centre"),
+        "orbit_rel_y": ("m", "rotor axis y at the bearing plane, relative to the inner-ring centre"),
+        "ring_x": ("m", "inner-ring x from its rest position"),
+        "ring_y": ("m", "inner-ring y from its rest position"),
+        "ring_z": ("m", "inner-ring z from its rest position"),
+        "ring_speed": ("rad/s", "inner-ring spin speed"),
+        "friction_energy": ("J", "cumulative friction dissipation"),
+    }
+    for k, arr in per.items():
+        v[k] = _var(arr, tb, *long[k])
+    for k, (idx, units, name) in _BEARING_VARS.items():
+        cols = [b * L.NOB + idx for b in range(L.N_BEARINGS)]
+        v[k] = _var(obs[:, cols], tb, units, name)
+    nball = max(g.balls for g in model.bearings)
+    if sc.solver.store_ball_loads:
+        loads = np.stack([obs[:, L.O_BALLS + b * L.MAX_BALLS:L.O_BALLS + b * L.MAX_BALLS + nball]
+                          for b in range(L.N_BEARINGS)], axis=1)
+        for b, g in enumerate(model.bearings):
+            loads[:, b, g.balls:] = np.nan
+        v["ball_load"] = _var(loads, ("time", "bearing", "ball"), "N", "ball load")
+    dissipated = y[:, L.Q0:L.QG].sum(axis=1) + y[:, L.D_DRAG]
+    external = y[:, L.W_UNBALANCE] + y[:, L.W_AMB] + y[:, L.W_BALLTRAIN] + y[:, L.W_DRIVE]
+    kin, pot = obs[:, L.O_KE], obs[:, L.O_PE]
+    total = kin + pot + dissipated - external
+    v["energy_kinetic"] = _var(kin, time_, "J", "kinetic energy of rotor, rings and housings")
+    v["energy_potential"] = _var(pot, time_, "J", "gravity, contact, ball and spring potential energy")
+    v["energy_dissipated"] = _var(dissipated, time_, "J", "energy dissipated (contact damping, friction, bearing torque, drag)")
+    v["work_external"] = _var(external, time_, "J", "external work (unbalance forcing, AMB, ball-train kinematics, drive)")
+    v["energy_residual"] = _var(total - (total[0] if n else 0.0), time_, "J",
+                                "energy audit residual: (kinetic + potential + dissipated − external)(t) − (…)(0)")
+    v["radial_clearance"] = _var(np.array([g.radial_clearance for g in model.bearings]), ("bearing",),
+                                 "m", "radial protection clearance")
+    coords = {"time": ("time", t, {"units": "s", "long_name": "time after the AMB failure"}),
+              "bearing": ("bearing", list(L.BEARING_NAMES))}
+    if sc.solver.store_ball_loads:
+        coords["ball"] = ("ball", np.arange(nball))
+    attrs = {
+        "title": f"rotordrop result: {sc.name}",
+        "scenario_name": sc.name,
+        "rotor_mass_kg": sc.rotor.mass,
+        "gravity_m_s2": sc.environment.gravity,
+        "nominal_speed_rad_s": sc.drop.speed,
+        "axial_clearance_m": model.bearings[0].axial_clearance,
+        "scenario_toml": sc.to_toml(),
+        "rotordrop_version": __version__,
+        "solver_method": run.method,
+        "solver_nfev": run.nfev,
+        "solver_steps": run.steps,
+        "solver_rejected": run.rejected,
+        "solver_status": run.status,
+        "solver_message": run.message,
+        "wall_time_s": run.wall_time,
+        "Conventions": "CF-1.8",
+    }
+    return xr.Dataset(v, coords=coords, attrs=attrs)
+
+
+def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None) -> Result:
+    """Run one drop. `scenario` is a Scenario, a preset name or a TOML path.
+
+    Raises InputError for bad input, SolverError (with `.partial`) if the integration fails."""
+    from .analysis.metrics import summarize
+
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario, overrides)
+    model = build_model(scenario)
+    duration = scenario.drop.duration
+    bar = _progress_bar(duration) if progress else nullcontext(None)
+    with bar as cb:
+        run = integrate(model, progress=cb)
+    ds = build_dataset(model, run)
+    summary = summarize(ds)
+    result = Result(ds, summary, model)
+    if not run.success:
+        raise SolverError(f"{scenario.name}: {run.message}; the results up to that time are kept", partial=result)
+    return result
+
+
+class _progress_bar:
+    """A rich progress bar in simulated time."""
+
+    def __init__(self, duration):
+        self.duration = duration
+
+    def __enter__(self):
+        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+        self.prog = Progress(TextColumn("simulating"), BarColumn(),
+                             TextColumn("{task.completed:.3f} / {task.total:.3f} s"),
+                             TimeElapsedColumn(), TimeRemainingColumn(), transient=True)
+        self.prog.__enter__()
+        self.task = self.prog.add_task("drop", total=self.duration)
+        return self
+
+    def __call__(self, t):
+        self.prog.update(self.task, completed=min(t, self.duration))
+
+    def __exit__(self, *exc):
+        return self.prog.__exit__(*exc)
+
+

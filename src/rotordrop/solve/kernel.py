@@ -1,0 +1,419 @@
+"""The right-hand side, written once as plain scalar numba code.
+
+`evaluate(t, y, p, dy, obs)` fills the state derivative `dy` and, when `obs` is non-empty, the
+observables of one output sample (forces, penetrations, ball loads, energies). Both come from
+the same lines, so what is plotted is what was integrated. It is a pure function of its
+arrays: layouts in `layout.py`, parameters built by `model.py`, equations in docs/model.md
+(PHYSICS.md §2–8). `evaluate.py_func` runs the same code uncompiled (the test reference and
+the benchmark baseline).
+
+Kinematics are linear in the tilts: a body point at offset (px, py, h) from the CoM moves at
+v + ω × (px, py, h), ω = (θ̇x, θ̇y, Ω), and contact forces take their moments about the CoM
+with the same arms. With the penetration rates of PHYSICS.md §4 this makes every contact's
+power exactly F·(relative velocity), so the energy audit closes to integration accuracy.
+"""
+
+import math
+
+import numba
+import numpy as np
+
+from ..physics.ballset import ball_set_load
+from ..physics.laws import contact_force, contact_potential, friction_coefficient
+from .layout import (
+    B_A, B_AC, B_AF, B_ALPHA0, B_ANGULAR, B_AXIAL, B_CBALL, B_CP, B_CR, B_CVISC, B_CWA, B_CWR,
+    B_DA, B_DBORE, B_GAMMA, B_H, B_HFIXED, B_HPAD, B_HS, B_JB, B_KN, B_KWA, B_KWR, B_LCA, B_LCR,
+    B_LKA, B_LKR, B_MB, B_MH, B_MUB, B_NRING, B_NS, B_NSEG, B_PD, B_PRELOAD, B_RC, B_RESTX,
+    B_RESTY, B_RESTZ, B_RF, B_RJ, B_RR, B_RW, B_SUPPORT, B_TWOROWS, B_Z, D_CONTACT_AXIAL,
+    D_CONTACT_RADIAL, D_DRAG, D_FRICTION_AXIAL, D_FRICTION_RADIAL, D_SUPPORT, MAX_BALLS,
+    N_BEARINGS, NOB, NPB, NPG, NQB, NSB, O_BALLS, O_CAX, O_CRAD, O_FAX, O_FFRIC, O_FRAD, O_HAX,
+    O_HRAD, O_KE, O_PE, O_PENAX, O_PENRAD, O_PFRIC, O_PMAX, O_QMAX, O_SLIP, OMEGA, P_AMB_FX,
+    P_AMB_FY, P_AMB_FZ, P_AMB_MX, P_AMB_MY, P_AMB_TAU, P_CHI, P_DRAG, P_DRIVE, P_EU, P_GX, P_GY,
+    P_GZ, P_JP, P_JT, P_MASS, P_PHICHI, P_PHIU, PHI, PSIC, Q0, S0, SUPPORT_BALLS, SUPPORT_LUMPED,
+    SUPPORT_RIGID, THX, THY, VX, VXB, VXH, VY, VYB, VYH, VZ, VZB, VZH, W_AMB, W_BALLTRAIN,
+    W_DRIVE, W_UNBALANCE, WB, WX, WY, XB, XH, YB, YH, ZB, ZH,
+)
+
+TWO_PI = 2.0 * math.pi
+SPIN_REGULARISATION = 1.0  # rad/s: tanh width of the bearing drag torque's sign
+EMPTY = np.zeros(0)  # for Python callers; compiled code makes its own (globals are read-only)
+
+
+@numba.njit(cache=True)
+def evaluate(t, y, p, dy, obs):
+    want = obs.shape[0] > 0
+    m = p[P_MASS]
+    jp = p[P_JP]
+    jt = p[P_JT]
+    gx, gy, gz = p[P_GX], p[P_GY], p[P_GZ]
+
+    x, yy, z = y[0], y[1], y[2]
+    thx, thy = y[THX], y[THY]
+    vx, vy, vz = y[VX], y[VY], y[VZ]
+    wx, wy, om = y[WX], y[WY], y[OMEGA]
+
+    # resultant of every contact force on the rotor and its moment about the CoM
+    fx_r = 0.0
+    fy_r = 0.0
+    fz_r = 0.0
+    mx_r = 0.0
+    my_r = 0.0
+    mz_r = 0.0
+    kinetic = 0.5 * m * (vx * vx + vy * vy + vz * vz) + 0.5 * jt * (wx * wx + wy * wy) + 0.5 * jp * om * om
+    potential = -m * (gx * x + gy * yy + gz * z)
+    p_ballkin = 0.0
+
+    for b in range(N_BEARINGS):
+        o = NPG + b * NPB
+        s = S0 + b * NSB
+        q = Q0 + b * NQB
+        ob = b * NOB
+        xb, ybb, zb = y[s + XB], y[s + YB], y[s + ZB]
+        vxb, vyb, vzb = y[s + VXB], y[s + VYB], y[s + VZB]
+        wb = y[s + WB]
+        mb = p[o + B_MB]
+        jb = p[o + B_JB]
+        has_axial = p[o + B_AXIAL] > 0.5
+        support = int(p[o + B_SUPPORT])
+
+        # forces of the rotor contacts on the ring, and the ring's spin torque
+        fbx = 0.0
+        fby = 0.0
+        fbz = 0.0
+        mbz = 0.0
+        # observables
+        nrx = 0.0
+        nry = 0.0
+        fax = 0.0
+        ffx = 0.0
+        ffy = 0.0
+        ffz = 0.0
+        slip_w = 0.0
+        p_fa = 0.0
+        p_fr = 0.0
+        p_ca = 0.0
+        p_cr = 0.0
+        pen_rad = -1.0e9
+        pen_ax = -1.0e9
+
+        # ---- radial bore contact: N_s slices over the ring width (PHYSICS.md §4.2) ----------
+        ns = int(p[o + B_NS])
+        cr = p[o + B_CR]
+        rj = p[o + B_RJ]
+        c0 = o + B_RC
+        f0 = o + B_RF
+        for k in range(ns):
+            h = p[o + B_HS + k]
+            ex = x + h * thy - xb
+            ey = yy - h * thx - ybb
+            r = math.sqrt(ex * ex + ey * ey)
+            delta = r - cr
+            if delta > pen_rad:
+                pen_rad = delta
+            if delta <= 0.0:
+                continue
+            nx = ex / r
+            ny = ey / r
+            ddot = (vx + h * wy - vxb) * nx + (vy - h * wx - vyb) * ny
+            fn, fel = contact_force(int(p[c0]), delta, ddot, p[c0 + 1], p[c0 + 2], p[c0 + 3],
+                                    p[c0 + 4], p[c0 + 5], p[c0 + 6])
+            fn /= ns
+            fel /= ns
+            potential += contact_potential(int(p[c0]), delta, p[c0 + 1], p[c0 + 2]) / ns
+            # material points at the contact: rotor arm (rj n, h) from the CoM, ring (r + rj) n
+            ax_ = rj * nx
+            ay_ = rj * ny
+            rr = r + rj
+            svx = vx + wy * h - om * ay_ - (vxb - wb * rr * ny)
+            svy = vy + om * ax_ - wx * h - (vyb + wb * rr * nx)
+            svz = vz + wx * ay_ - wy * ax_ - vzb
+            sn = svx * nx + svy * ny
+            tx = svx - sn * nx
+            ty = svy - sn * ny
+            tz = svz
+            vt = math.sqrt(tx * tx + ty * ty + tz * tz)
+            mu = friction_coefficient(int(p[f0]), vt, p[f0 + 1], p[f0 + 2], p[f0 + 3], p[f0 + 4],
+                                      p[f0 + 5], p[f0 + 6])
+            if vt > 1.0e-15:
+                g = -mu * fn / vt
+                fx_f = g * tx
+                fy_f = g * ty
+                fz_f = g * tz
+            else:
+                fx_f = 0.0
+                fy_f = 0.0
+                fz_f = 0.0
+            fx = -fn * nx + fx_f
+            fy = -fn * ny + fy_f
+            fz = fz_f
+            fx_r += fx
+            fy_r += fy
+            fz_r += fz
+            mx_r += ay_ * fz - h * fy
+            my_r += h * fx - ax_ * fz
+            mz_r += ax_ * fy - ay_ * fx
+            fbx -= fx
+            fby -= fy
+            fbz -= fz
+            mbz += rr * (ny * fx - nx * fy)
+            p_cr += (fn - fel) * ddot
+            p_fr += mu * fn * vt
+            if want:
+                nrx += fn * nx
+                nry += fn * ny
+                ffx += fx_f
+                ffy += fy_f
+                ffz += fz_f
+                slip_w += fn * vt
+
+        # ---- axial face contact: the pad on the inner-ring face (PHYSICS.md §4.1) ----------
+        if has_axial:
+            hp = p[o + B_HPAD]
+            da = p[o + B_DA]
+            nseg = int(p[o + B_NSEG])
+            pcx = x + hp * thy - xb  # pad centre relative to the ring centre
+            pcy = yy - hp * thx - ybb
+            a0 = o + B_AC
+            g0 = o + B_AF
+            for i_ring in range(int(p[o + B_NRING])):
+                rk = p[o + B_RR + i_ring]
+                w = p[o + B_RW + i_ring]
+                for k in range(nseg):
+                    psi = TWO_PI * k / nseg
+                    cs = math.cos(psi)
+                    sn_ = math.sin(psi)
+                    delta = zb - (z - thy * rk * cs + thx * rk * sn_) - da
+                    if delta > pen_ax:
+                        pen_ax = delta
+                    if delta <= 0.0:
+                        continue
+                    ddot = vzb - (vz - wy * rk * cs + wx * rk * sn_)
+                    fn, fel = contact_force(int(p[a0]), delta, ddot, p[a0 + 1], p[a0 + 2],
+                                            p[a0 + 3], p[a0 + 4], p[a0 + 5], p[a0 + 6])
+                    fn *= w
+                    fel *= w
+                    potential += w * contact_potential(int(p[a0]), delta, p[a0 + 1], p[a0 + 2])
+                    ax_ = rk * cs
+                    ay_ = rk * sn_
+                    qx = pcx + ax_  # contact point relative to the ring centre
+                    qy = pcy + ay_
+                    svx = vx + wy * hp - om * ay_ - (vxb - wb * qy)
+                    svy = vy + om * ax_ - wx * hp - (vyb + wb * qx)
+                    vt = math.sqrt(svx * svx + svy * svy)
+                    mu = friction_coefficient(int(p[g0]), vt, p[g0 + 1], p[g0 + 2], p[g0 + 3],
+                                              p[g0 + 4], p[g0 + 5], p[g0 + 6])
+                    if vt > 1.0e-15:
+                        g = -mu * fn / vt
+                        fx_f = g * svx
+                        fy_f = g * svy
+                    else:
+                        fx_f = 0.0
+                        fy_f = 0.0
+                    fx_r += fx_f
+                    fy_r += fy_f
+                    fz_r += fn
+                    mx_r += ay_ * fn - hp * fy_f
+                    my_r += hp * fx_f - ax_ * fn
+                    mz_r += ax_ * fy_f - ay_ * fx_f
+                    fbx -= fx_f
+                    fby -= fy_f
+                    fbz -= fn
+                    mbz += qy * fx_f - qx * fy_f
+                    p_ca += (fn - fel) * ddot
+                    p_fa += mu * fn * vt
+                    if want:
+                        fax += fn
+                        ffx += fx_f
+                        ffy += fy_f
+                        slip_w += fn * vt
+
+        # ---- inner ring on its support (PHYSICS.md §7, §8) ---------------------------------
+        xh, yh, zh = y[s + XH], y[s + YH], y[s + ZH]
+        vxh, vyh, vzh = y[s + VXH], y[s + VYH], y[s + VZH]
+        dxr = xb + p[o + B_RESTX] - xh
+        dyr = ybb + p[o + B_RESTY] - yh
+        dzr = zb + p[o + B_RESTZ] - zh
+        dvx = vxb - vxh
+        dvy = vyb - vyh
+        dvz = vzb - vzh
+        fsx = 0.0
+        fsy = 0.0
+        fsz = 0.0
+        p_support = 0.0
+        p_rows = 0.0
+        qmax = 0.0
+        psidot = 0.0
+        if support == SUPPORT_BALLS:
+            psidot = wb * (1.0 - p[o + B_GAMMA]) * 0.5
+            if want:
+                qout = obs[O_BALLS + b * MAX_BALLS:O_BALLS + (b + 1) * MAX_BALLS]
+            else:
+                qout = obs[0:0]
+            fsx, fsy, fsz, vball, pdamp, pkin, p_rows, qmax = ball_set_load(
+                dxr, dyr, dzr, dvx, dvy, dvz, y[s + PSIC], psidot, int(p[o + B_Z]), p[o + B_A],
+                p[o + B_ALPHA0], p[o + B_KN], p[o + B_CBALL], p[o + B_PD], p[o + B_PRELOAD],
+                int(p[o + B_TWOROWS]), int(p[o + B_ANGULAR]), qout)
+            potential += vball
+            p_support += pdamp
+            p_ballkin += pkin
+        elif support == SUPPORT_LUMPED:
+            dr = math.sqrt(dxr * dxr + dyr * dyr)
+            if dr > 0.0:
+                nx = dxr / dr
+                ny = dyr / dr
+                rdot = dvx * nx + dvy * ny
+                fel = p[o + B_LKR] * dr ** 1.5
+                fr = max(fel + p[o + B_LCR] * rdot, 0.0)
+                fsx = -fr * nx
+                fsy = -fr * ny
+                potential += p[o + B_LKR] * dr ** 2.5 / 2.5
+                p_support += (fr - fel) * rdot
+                p_rows += fr
+            if has_axial:
+                adz = abs(dzr)
+                fel = p[o + B_LKA] * adz ** 1.5
+                fsz = -math.copysign(fel, dzr) - p[o + B_LCA] * dvz
+                potential += p[o + B_LKA] * adz ** 2.5 / 2.5
+                p_support += p[o + B_LCA] * dvz * dvz
+                p_rows += abs(fsz)
+            qmax = math.sqrt(fsx * fsx + fsy * fsy + fsz * fsz)
+
+        # bearing drag torque μ·P·d/2 (SKF's simplified model) plus a viscous part
+        mdrag = p[o + B_MUB] * p_rows * 0.5 * p[o + B_DBORE] * math.tanh(wb / SPIN_REGULARISATION) \
+            + p[o + B_CVISC] * wb
+        p_support += mdrag * wb
+        dy[s + WB] = (mbz - mdrag) / jb
+        dy[s + PSIC] = psidot
+        kinetic += 0.5 * jb * wb * wb
+
+        if support == SUPPORT_RIGID:
+            # the ring is the housing: it carries the contact forces straight to the foundation
+            for i in (XB, YB, ZB, VXB, VYB, VZB):
+                dy[s + i] = 0.0
+            hfx = fbx + mb * gx
+            hfy = fby + mb * gy
+            hfz = fbz + mb * gz
+        else:
+            dy[s + XB] = vxb
+            dy[s + YB] = vyb
+            dy[s + VXB] = (fbx + fsx) / mb + gx
+            dy[s + VYB] = (fby + fsy) / mb + gy
+            if has_axial:
+                dy[s + ZB] = vzb
+                dy[s + VZB] = (fbz + fsz) / mb + gz
+            else:
+                dy[s + ZB] = 0.0
+                dy[s + VZB] = 0.0
+            kinetic += 0.5 * mb * (vxb * vxb + vyb * vyb + vzb * vzb)
+            potential -= mb * (gx * xb + gy * ybb + gz * zb)
+            # the balls push the outer ring with −fs; without an axial ring DOF the axial
+            # contact forces go straight through
+            hfx = -fsx
+            hfy = -fsy
+            hfz = -fsz if has_axial else fbz + mb * gz
+        if p[o + B_HFIXED] > 0.5 or support == SUPPORT_RIGID:
+            for i in (XH, YH, ZH, VXH, VYH, VZH):
+                dy[s + i] = 0.0
+        else:
+            mh = p[o + B_MH]
+            mt = mh + mb
+            # spring force on the housing, measured from its rest position under gravity
+            sx = -p[o + B_KWR] * xh - p[o + B_CWR] * vxh - mt * gx
+            sy = -p[o + B_KWR] * yh - p[o + B_CWR] * vyh - mt * gy
+            sz = -p[o + B_KWA] * zh - p[o + B_CWA] * vzh - mt * gz
+            dy[s + XH] = vxh
+            dy[s + YH] = vyh
+            dy[s + ZH] = vzh
+            dy[s + VXH] = (hfx + sx) / mh + gx
+            dy[s + VYH] = (hfy + sy) / mh + gy
+            dy[s + VZH] = (hfz + sz) / mh + gz
+            kinetic += 0.5 * mh * (vxh * vxh + vyh * vyh + vzh * vzh)
+            potential += 0.5 * p[o + B_KWR] * (xh * xh + yh * yh) + 0.5 * p[o + B_KWA] * zh * zh \
+                + mt * (gx * xh + gy * yh + gz * zh) - mh * (gx * xh + gy * yh + gz * zh)
+            p_support += p[o + B_CWR] * (vxh * vxh + vyh * vyh) + p[o + B_CWA] * vzh * vzh
+            # what the foundation (load cell) feels is the spring force
+            hfx = -sx
+            hfy = -sy
+            hfz = -sz
+
+        dy[q + D_CONTACT_AXIAL] = p_ca
+        dy[q + D_CONTACT_RADIAL] = p_cr
+        dy[q + D_FRICTION_AXIAL] = p_fa
+        dy[q + D_FRICTION_RADIAL] = p_fr
+        dy[q + D_SUPPORT] = p_support
+
+        if want:
+            obs[ob + O_FAX] = fax
+            obs[ob + O_FRAD] = math.sqrt(nrx * nrx + nry * nry)
+            obs[ob + O_FFRIC] = math.sqrt(ffx * ffx + ffy * ffy + ffz * ffz)
+            obs[ob + O_PFRIC] = p_fa + p_fr
+            tot = fax + math.sqrt(nrx * nrx + nry * nry)
+            obs[ob + O_SLIP] = slip_w / tot if tot > 0.0 else 0.0
+            obs[ob + O_CAX] = 1.0 if pen_ax > 0.0 else 0.0
+            obs[ob + O_CRAD] = 1.0 if pen_rad > 0.0 else 0.0
+            obs[ob + O_PENAX] = pen_ax if has_axial else np.nan
+            obs[ob + O_PENRAD] = pen_rad
+            obs[ob + O_QMAX] = qmax
+            obs[ob + O_PMAX] = p[o + B_CP] * qmax ** (1.0 / 3.0) if support == SUPPORT_BALLS else np.nan
+            obs[ob + O_HAX] = -hfz  # positive downward
+            obs[ob + O_HRAD] = math.sqrt(hfx * hfx + hfy * hfy)
+
+    # ---- rotor (PHYSICS.md §2) -------------------------------------------------------------
+    mz_total = mz_r + p[P_DRIVE] - p[P_DRAG] * om * abs(om)
+    omdot = mz_total / jp
+    # AMB force after the failure: F(0)·exp(−t/τ), zero at once for τ = 0
+    tau = p[P_AMB_TAU]
+    decay = math.exp(-t / tau) if tau > 0.0 else 0.0
+    fax_amb = p[P_AMB_FX] * decay
+    fay_amb = p[P_AMB_FY] * decay
+    faz_amb = p[P_AMB_FZ] * decay
+    max_amb = p[P_AMB_MX] * decay
+    may_amb = p[P_AMB_MY] * decay
+    # static and couple unbalance as forcing on the geometric axis
+    psi = y[PHI] + p[P_PHIU]
+    me = m * p[P_EU]
+    fux = me * (om * om * math.cos(psi) + omdot * math.sin(psi))
+    fuy = me * (om * om * math.sin(psi) - omdot * math.cos(psi))
+    psi_c = y[PHI] + p[P_PHICHI]
+    kc = (jt - jp) * p[P_CHI]
+    mux = kc * (-om * om * math.sin(psi_c) + omdot * math.cos(psi_c))
+    muy = kc * (om * om * math.cos(psi_c) + omdot * math.sin(psi_c))
+
+    dy[0] = vx
+    dy[1] = vy
+    dy[2] = vz
+    dy[THX] = wx
+    dy[THY] = wy
+    dy[PHI] = om
+    dy[VX] = (fx_r + fux + fax_amb) / m + gx
+    dy[VY] = (fy_r + fuy + fay_amb) / m + gy
+    dy[VZ] = (fz_r + faz_amb) / m + gz
+    dy[WX] = (mx_r + mux + max_amb - jp * om * wy) / jt
+    dy[WY] = (my_r + muy + may_amb + jp * om * wx) / jt
+    dy[OMEGA] = omdot
+    dy[W_UNBALANCE] = fux * vx + fuy * vy + mux * wx + muy * wy
+    dy[W_AMB] = fax_amb * vx + fay_amb * vy + faz_amb * vz + max_amb * wx + may_amb * wy
+    dy[W_BALLTRAIN] = p_ballkin
+    dy[W_DRIVE] = p[P_DRIVE] * om
+    dy[D_DRAG] = p[P_DRAG] * om * om * abs(om)
+    if want:
+        obs[O_KE] = kinetic
+        obs[O_PE] = potential
+
+
+@numba.njit(cache=True)
+def rhs(t, y, p):
+    """Allocating wrapper for scipy's solve_ivp."""
+    dy = np.empty_like(y)
+    evaluate(t, y, p, dy, np.zeros(0))
+    return dy
+
+
+@numba.njit(cache=True)
+def observe(ts, ys, p, obs_out):
+    """Observables of every output sample (rows of ys) into obs_out."""
+    dy = np.empty(ys.shape[1])
+    for i in range(ts.shape[0]):
+        obs_out[i, :] = np.nan
+        obs_out[i, O_BALLS:] = np.nan
+        evaluate(ts[i], ys[i], p, dy, obs_out[i])

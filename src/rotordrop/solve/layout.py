@@ -1,0 +1,98 @@
+"""State, parameter and observable layouts: integer offsets shared by the model builder,
+the compiled kernel and the result assembly. Module-level ints are compile-time constants
+for numba; nothing here is mutable state.
+"""
+
+N_BEARINGS = 2
+BEARING_NAMES = ("upper", "lower")
+MAX_SLICES = 8
+MAX_RINGS = 4
+MAX_BALLS = 80  # rows × balls per row
+
+# ---- state vector -------------------------------------------------------------------------
+# rotor: geometric axis at the CoM height, tilts, spin angle, and their rates
+X, Y, Z, THX, THY, PHI, VX, VY, VZ, WX, WY, OMEGA = range(12)
+N_ROTOR = 12
+# per bearing block, offset S0 + b * NSB: inner ring, ball train, housing
+XB, YB, ZB, VXB, VYB, VZB, WB, PSIC, XH, YH, ZH, VXH, VYH, VZH = range(14)
+NSB = 14
+S0 = N_ROTOR
+# energy quadratures (not error-controlled): per bearing, then global
+D_CONTACT_AXIAL, D_CONTACT_RADIAL, D_FRICTION_AXIAL, D_FRICTION_RADIAL, D_SUPPORT = range(5)
+NQB = 5
+Q0 = S0 + N_BEARINGS * NSB
+QG = Q0 + N_BEARINGS * NQB
+W_UNBALANCE, W_AMB, W_BALLTRAIN, W_DRIVE, D_DRAG = range(QG, QG + 5)
+N_STATES = QG + 5
+N_CONTROLLED = Q0  # states under error control
+
+# ---- parameter vector ---------------------------------------------------------------------
+_g = iter(range(10_000))
+P_GX, P_GY, P_GZ = next(_g), next(_g), next(_g)
+P_MASS, P_JP, P_JT = next(_g), next(_g), next(_g)
+P_EU, P_PHIU, P_CHI, P_PHICHI = next(_g), next(_g), next(_g), next(_g)
+P_DRAG, P_DRIVE, P_AMB_TAU = next(_g), next(_g), next(_g)
+P_AMB_FX, P_AMB_FY, P_AMB_FZ, P_AMB_MX, P_AMB_MY = next(_g), next(_g), next(_g), next(_g), next(_g)
+NPG = next(_g)
+
+
+def _contact_block(start):
+    return range(start, start + 7)  # law, k, n, c, e, v_ref, d_max
+
+
+def _friction_block(start):
+    return range(start, start + 7)  # law, mu_d, mu_s, v_eps, v_s, v_st, v_tr
+
+
+_b = iter(range(10_000))
+B_H, B_AXIAL, B_SUPPORT, B_MB, B_JB, B_CR, B_RJ, B_NS = (next(_b) for _ in range(8))
+B_HS = next(_b)
+for _ in range(MAX_SLICES - 1):
+    next(_b)
+B_RC = next(_b)  # radial contact law block (7)
+for _ in range(6):
+    next(_b)
+B_RF = next(_b)  # radial friction law block (7)
+for _ in range(6):
+    next(_b)
+B_HPAD, B_DA, B_NSEG, B_NRING = (next(_b) for _ in range(4))
+B_RR = next(_b)  # ring radii
+for _ in range(MAX_RINGS - 1):
+    next(_b)
+B_RW = next(_b)  # weight of one segment of each ring (area fraction / segments)
+for _ in range(MAX_RINGS - 1):
+    next(_b)
+B_AC = next(_b)  # axial contact law block
+for _ in range(6):
+    next(_b)
+B_AF = next(_b)  # axial friction law block
+for _ in range(6):
+    next(_b)
+(B_Z, B_A, B_ALPHA0, B_KN, B_CBALL, B_PD, B_PRELOAD, B_TWOROWS, B_ANGULAR, B_GAMMA, B_CP,
+ B_MUB, B_DBORE, B_CVISC, B_RESTX, B_RESTY, B_RESTZ) = (next(_b) for _ in range(17))
+B_LKR, B_LCR, B_LKA, B_LCA = (next(_b) for _ in range(4))
+B_HFIXED, B_MH, B_KWR, B_CWR, B_KWA, B_CWA = (next(_b) for _ in range(6))
+NPB = next(_b)
+N_PARAMS = NPG + N_BEARINGS * NPB
+
+SUPPORT_RIGID, SUPPORT_LUMPED, SUPPORT_BALLS = 0, 1, 2
+SUPPORTS = {"rigid": SUPPORT_RIGID, "lumped": SUPPORT_LUMPED, "balls": SUPPORT_BALLS}
+
+# ---- observables (per output sample) -------------------------------------------------------
+(O_FAX, O_FRAD, O_FFRIC, O_PFRIC, O_SLIP, O_CAX, O_CRAD, O_PENAX, O_PENRAD, O_QMAX, O_PMAX,
+ O_HAX, O_HRAD) = range(13)
+NOB = 13
+O_KE = N_BEARINGS * NOB
+O_PE = O_KE + 1
+O_BALLS = O_PE + 1  # then MAX_BALLS ball loads per bearing
+N_OBS = O_BALLS + N_BEARINGS * MAX_BALLS
+
+
+def sb(b: int) -> int:
+    """Offset of bearing b's state block."""
+    return S0 + b * NSB
+
+
+def pb(b: int) -> int:
+    """Offset of bearing b's parameter block."""
+    return NPG + b * NPB

@@ -1,0 +1,277 @@
+"""Figures of the seed paper's study, drawn from a `run_paper` output directory.
+
+Analogues of the seed's Figs 5-19 and 23: orbits (radial plane and in space) with and without
+eccentricity, axial and radial force histories, axial displacement per mass, maxima over the
+table parameter × eccentric angle (heatmaps), eccentric vs non-eccentric maxima, and the
+outer-ring (housing) force. Each figure is skipped, with a note in ``figures/README.md``, when
+the cases it needs are missing (e.g. in a quick run). Built without pyplot.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .storage import read_records
+
+__all__ = ["paper_figures", "case_dataset"]
+
+MM = 1e3
+DPI = 120
+ANGLE = "eccentric.angle"
+ECC = 0.05
+_AXIS = {"table2": ("rotor.mass", "rotor mass", "kg"),
+         "table3": ("drop.speed", "drop speed", "r/min"),
+         "table4": ("upper.clearance.axial", "axial clearance", "mm")}
+
+
+def _manifest(table_dir: Path) -> dict | None:
+    p = table_dir / "manifest.json"
+    return json.loads(p.read_text(encoding="utf-8")) if p.exists() else None
+
+
+def _cases_with_files(table_dir: Path) -> list[tuple[dict, Path]]:
+    """(coords, case_dir) of every kept case that has a results.nc."""
+    man = _manifest(table_dir)
+    if man is None:
+        return []
+    recs = read_records(table_dir / "cases.jsonl")
+    out = []
+    for c in man["cases"]:
+        r = recs.get(c["index"])
+        if not r or not r.get("case_dir"):
+            continue
+        d = table_dir / r["case_dir"]
+        if (d / "results.nc").exists():
+            coords = {a["name"]: a["coords"][j] for a, j in zip(man["axes"], c["position"])}
+            out.append((coords, d))
+    return out
+
+
+def case_dataset(table_dir, **where):
+    """The results.nc of the kept case at `where` (axis name with '.' as '__' → value)."""
+    import xarray as xr
+
+    want = {k.replace("__", "."): v for k, v in where.items()}
+    for coords, d in _cases_with_files(Path(table_dir)):
+        if all(np.isclose(float(coords.get(k, np.nan)), v) for k, v in want.items()):
+            with xr.open_dataset(d / "results.nc", engine="h5netcdf") as ds:
+                return ds.load()
+    return None
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    FigureCanvasAgg(fig)
+    fig.savefig(path, dpi=DPI, bbox_inches="tight")
+    return path
+
+
+def _bearing(ds, name, bearing="upper"):
+    v = ds[name]
+    if "bearing" in v.dims:
+        v = v.sel(bearing=bearing)
+    return np.asarray(v.values, float)
+
+
+def _t_ms(ds):
+    return np.asarray(ds["time"].values, float) * 1e3
+
+
+def _orbit_panels(pairs, title, path, space=False):
+    """pairs: [(label, ds)] drawn side by side, radial plane (and in space)."""
+    pairs = [(lab, ds) for lab, ds in pairs if ds is not None and "orbit_x" in ds]
+    if not pairs:
+        return None
+    rows = 2 if space else 1
+    fig = Figure(figsize=(4.2 * len(pairs), 4.0 * rows))
+    for k, (lab, ds) in enumerate(pairs):
+        x, y = _bearing(ds, "orbit_x") * MM, _bearing(ds, "orbit_y") * MM
+        ax = fig.add_subplot(rows, len(pairs), k + 1)
+        ax.plot(x, y, lw=0.5)
+        if "radial_clearance" in ds:
+            c = float(ds["radial_clearance"].sel(bearing="upper")) * MM if "bearing" in ds["radial_clearance"].dims else float(ds["radial_clearance"]) * MM
+            th = np.linspace(0, 2 * np.pi, 361)
+            ax.plot(c * np.cos(th), c * np.sin(th), "k--", lw=0.8, label="radial clearance")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [mm]")
+        ax.set_ylabel("y [mm]")
+        ax.set_title(lab, fontsize=9)
+        if space and "rotor_z" in ds:
+            ax3 = fig.add_subplot(rows, len(pairs), len(pairs) + k + 1, projection="3d")
+            ax3.plot(x, y, np.asarray(ds["rotor_z"].values, float) * MM, lw=0.4)
+            ax3.set_xlabel("x [mm]")
+            ax3.set_ylabel("y [mm]")
+            ax3.set_zlabel("z [mm]")
+            ax3.set_title(lab + " (in space)", fontsize=9)
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+def _histories(series, ylabel, title, path, panels=None):
+    """series: [(panel, label, ds, variable, scale)] time histories."""
+    series = [s for s in series if s[2] is not None and s[3] in s[2]]
+    if not series:
+        return None
+    names = panels or sorted({s[0] for s in series})
+    fig = Figure(figsize=(7.5, 3.2 * len(names)))
+    axes = {p: fig.add_subplot(len(names), 1, i + 1) for i, p in enumerate(names)}
+    for panel, label, ds, var, scale in series:
+        y = _bearing(ds, var) if var != "rotor_z" else np.asarray(ds[var].values, float)
+        axes[panel].plot(_t_ms(ds), y * scale, lw=0.7, label=label)
+    for p, ax in axes.items():
+        ax.set_title(p, fontsize=9)
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=7, loc="best")
+    list(axes.values())[-1].set_xlabel("time after the drop [ms]")
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+def _heatmaps(ds, table, path, title):
+    axis, label, unit = _AXIS[table]
+    vars_ = [("paper.peak_axial_force_N", "max axial force [N]"),
+             ("paper.peak_radial_force_upper_N", "max radial force [N]")]
+    vars_ = [(v, l) for v, l in vars_ if v in ds]
+    if not vars_ or axis not in ds.dims or ANGLE not in ds.dims:
+        return None
+    fig = Figure(figsize=(6.0 * len(vars_), 4.2))
+    for k, (v, l) in enumerate(vars_):
+        ax = fig.add_subplot(1, len(vars_), k + 1)
+        z = ds[v].transpose(axis, ANGLE).values
+        im = ax.imshow(z.T, origin="lower", aspect="auto", cmap="viridis")
+        ax.set_xticks(range(ds.sizes[axis]), [f"{x:g}" for x in ds[axis].values])
+        ax.set_yticks(range(ds.sizes[ANGLE]), [f"{x:g}" for x in ds[ANGLE].values])
+        ax.set_xlabel(f"{label} [{unit}]")
+        ax.set_ylabel("eccentric angle [deg]")
+        ax.set_title(l, fontsize=9)
+        for i in range(z.shape[0]):
+            for j in range(z.shape[1]):
+                if np.isfinite(z[i, j]):
+                    ax.text(i, j, f"{z[i, j]:.0f}", ha="center", va="center", fontsize=6, color="w")
+        fig.colorbar(im, ax=ax, shrink=0.8)
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+def _ecc_vs_nonecc(ds, table, path, title, variables=None):
+    axis, label, unit = _AXIS[table]
+    variables = variables or [("paper.peak_axial_force_N", "max axial force [N]", 1.0),
+                              ("paper.peak_radial_force_upper_N", "max radial force [N]", 1.0)]
+    variables = [v for v in variables if v[0] in ds]
+    if not variables or ANGLE not in ds.dims:
+        return None
+    angles = np.asarray(ds[ANGLE].values, float)
+    i0 = np.flatnonzero(np.isclose(angles, 0.0))
+    i5 = np.flatnonzero(np.isclose(angles, ECC))
+    if not i0.size or not i5.size:
+        return None
+    x = np.asarray(ds[axis].values, float)
+    fig = Figure(figsize=(5.5 * len(variables), 3.8))
+    for k, (v, l, scale) in enumerate(variables):
+        ax = fig.add_subplot(1, len(variables), k + 1)
+        ax.plot(x, ds[v].isel({ANGLE: i0[0]}).values * scale, "o-", label="non-eccentric")
+        ax.plot(x, ds[v].isel({ANGLE: i5[0]}).values * scale, "s-", label="eccentric 0.05°")
+        ax.set_xlabel(f"{label} [{unit}]")
+        ax.set_ylabel(l)
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+def paper_figures(out_dir) -> list[Path]:
+    """Draw every figure whose cases exist; returns the files written."""
+    import xarray as xr
+
+    out = Path(out_dir)
+    fdir = out / "figures"
+    fdir.mkdir(parents=True, exist_ok=True)
+    studies = {}
+    for t in _AXIS:
+        p = out / t / "study.nc"
+        if p.exists():
+            with xr.open_dataset(p, engine="h5netcdf") as ds:
+                studies[t] = ds.load()
+    t2, t3, t4 = (out / t for t in ("table2", "table3", "table4"))
+    made, skipped = [], []
+
+    def add(name, path):
+        (made if path is not None else skipped).append(path or name)
+
+    b0 = case_dataset(t3, drop__speed=20000.0, eccentric__angle=0.0)
+    b5 = case_dataset(t3, drop__speed=20000.0, eccentric__angle=ECC)
+    base = "45 kg, 20000 r/min, 0.2 mm"
+    add("fig05_orbits", _orbit_panels([("non-eccentric", b0), ("eccentric 0.05°", b5)],
+                                      f"Fig. 5 analogue: rotor axis at the upper bearing ({base})",
+                                      fdir / "fig05_orbits.png", space=True))
+    add("fig06_axial_force", _histories([("upper bearing", "non-eccentric", b0, "axial_force", 1.0),
+                                         ("upper bearing", "eccentric 0.05°", b5, "axial_force", 1.0)],
+                                        "axial force [N]", f"Fig. 6 analogue: axial contact force ({base})",
+                                        fdir / "fig06_axial_force.png"))
+    add("fig07_radial_force", _histories([("(a) non-eccentric", "upper", b0, "radial_force", 1.0),
+                                          ("(b) eccentric 0.05°", "upper", b5, "radial_force", 1.0)],
+                                         "radial force [N]", f"Fig. 7 analogue: radial contact force ({base})",
+                                         fdir / "fig07_radial_force.png",
+                                         panels=["(a) non-eccentric", "(b) eccentric 0.05°"]))
+    # Table 2: axial displacement per mass
+    series = []
+    for coords, d in _cases_with_files(t2):
+        with xr.open_dataset(d / "results.nc", engine="h5netcdf") as ds:
+            ds = ds.load()
+        a = coords.get(ANGLE)
+        panel = "(a) non-eccentric" if np.isclose(a, 0) else "(b) eccentric 0.05°" if np.isclose(a, ECC) else None
+        if panel:
+            series.append((panel, f"{coords['rotor.mass']:g} kg", ds, "rotor_z", MM))
+    add("fig08_axial_displacement", _histories(series, "axial displacement [mm]",
+                                               "Fig. 8 analogue: axial displacement per rotor mass (Δa 0.25 mm, 20000 r/min)",
+                                               fdir / "fig08_axial_displacement.png",
+                                               panels=["(a) non-eccentric", "(b) eccentric 0.05°"]))
+    if "table2" in studies:
+        add("fig09_displacement", _ecc_vs_nonecc(studies["table2"], "table2", fdir / "fig09_displacement.png",
+                                                 "Fig. 9 analogue: (a) max axial displacement, (b) depth amplitude 0.2-0.5 s",
+                                                 [("paper.max_axial_displacement_m", "max axial displacement [mm]", MM),
+                                                  ("paper.axial_depth_amplitude_m", "depth amplitude 0.2-0.5 s [mm]", MM)]))
+    for table, fig_hm, fig_cmp in (("table2", 10, 11), ("table3", 14, 15), ("table4", 18, 19)):
+        if table not in studies:
+            skipped += [f"fig{fig_hm}", f"fig{fig_cmp}"]
+            continue
+        add(f"fig{fig_hm}_maxima", _heatmaps(studies[table], table, fdir / f"fig{fig_hm}_maxima_{table}.png",
+                                             f"Fig. {fig_hm} analogue: maxima over {_AXIS[table][1]} × eccentric angle"))
+        add(f"fig{fig_cmp}_ecc_vs_nonecc", _ecc_vs_nonecc(studies[table], table, fdir / f"fig{fig_cmp}_ecc_vs_nonecc_{table}.png",
+                                                         f"Fig. {fig_cmp} analogue: eccentric 0.05° vs non-eccentric maxima"))
+    # Table 3: orbits at the lowest and highest speed, axial force histories per speed
+    speeds = sorted({c["drop.speed"] for c, _ in _cases_with_files(t3)})
+    if speeds:
+        lo, hi = speeds[0], speeds[-1]
+        add("fig12_orbits_speed", _orbit_panels(
+            [(f"{lo:g} r/min non-eccentric", case_dataset(t3, drop__speed=lo, eccentric__angle=0.0)),
+             (f"{hi:g} r/min non-eccentric", case_dataset(t3, drop__speed=hi, eccentric__angle=0.0)),
+             (f"{lo:g} r/min eccentric 0.05°", case_dataset(t3, drop__speed=lo, eccentric__angle=ECC)),
+             (f"{hi:g} r/min eccentric 0.05°", case_dataset(t3, drop__speed=hi, eccentric__angle=ECC))],
+            "Fig. 12 analogue: orbits at the upper bearing per speed", fdir / "fig12_orbits_speed.png"))
+        series = []
+        for s in speeds:
+            series.append(("(a) non-eccentric", f"{s:g} r/min", case_dataset(t3, drop__speed=s, eccentric__angle=0.0), "axial_force", 1.0))
+            series.append(("(b) eccentric 0.05°", f"{s:g} r/min", case_dataset(t3, drop__speed=s, eccentric__angle=ECC), "axial_force", 1.0))
+        add("fig13_axial_force_speed", _histories(series, "axial force [N]", "Fig. 13 analogue: axial force per speed",
+                                                  fdir / "fig13_axial_force_speed.png",
+                                                  panels=["(a) non-eccentric", "(b) eccentric 0.05°"]))
+    # Table 4: orbits per clearance
+    clear = sorted({c["upper.clearance.axial"] for c, _ in _cases_with_files(t4)})
+    for fig, angle, tag in ((16, 0.0, "non-eccentric"), (17, ECC, "eccentric 0.05°")):
+        add(f"fig{fig}_orbits_clearance", _orbit_panels(
+            [(f"Δa {c:g} mm", case_dataset(t4, upper__clearance__axial=c, eccentric__angle=angle)) for c in clear],
+            f"Fig. {fig} analogue: orbits per axial clearance ({tag})", fdir / f"fig{fig}_orbits_clearance.png"))
+    # Fig. 23: outer-ring force
+    add("fig23_housing_force", _histories([("upper bearing outer ring", "non-eccentric", b0, "housing_force_axial", 1.0),
+                                           ("upper bearing outer ring", "eccentric 0.05°", b5, "housing_force_axial", 1.0)],
+                                          "housing axial force [N]", f"Fig. 23 analogue: force on the outer ring ({base})",
+                                          fdir / "fig23_housing_force.png"))
+    note = ["# Figures of the paper study", "", "Written:", ""] + [f"- {p.name}" for p in made]
+    if skipped:
+        note += ["", "Skipped (cases or variables missing):", ""] + [f"- {s}" for s in skipped]
+    (fdir / "README.md").write_text("\n".join(note) + "\n", encoding="utf-8")
+    return made

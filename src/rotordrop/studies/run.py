@@ -1,0 +1,169 @@
+"""Running a whole study: validate, skip what is finished, execute, record, report progress."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from ..errors import InputError
+from .executors import EXECUTORS, Task, execute
+from .runner import atomic_write_text, run_case
+from .spec import Study, load_study
+from .storage import StudyStore
+
+__all__ = ["run_study", "execute_study", "validate_study"]
+
+_MAX_PROBES = 64
+_DATASET_EVERY_S = 1.0  # rewrite study.nc at most this often (cases.jsonl is written every case)
+
+
+def _probe_cases(study: Study) -> list[dict]:
+    """The first case, then every value of every axis once: enough to meet every key and value."""
+    if not study.cases:
+        return []
+    first = study.cases[0]
+    probes = [first.overrides]
+    seen = {tuple(sorted((k, str(v)) for k, v in first.overrides.items()))}
+    for a in study.axes:
+        for v in a.values:
+            ov = dict(first.overrides)
+            ov[a.path] = v
+            key = tuple(sorted((k, str(x)) for k, x in ov.items()))
+            if key not in seen:
+                seen.add(key)
+                probes.append(ov)
+            if len(probes) >= _MAX_PROBES:
+                return probes
+    return probes
+
+
+def validate_study(study: Study, *, store: StudyStore | None = None) -> bool:
+    """Load the scenario of the first case (and of every axis value) before anything runs.
+
+    Raises InputError at once on an unknown path or a bad value. Returns False, doing nothing,
+    if the scenario layer is not importable.
+    """
+    try:
+        from ..scenario import load_scenario
+    except ImportError:
+        return False
+    base_scenario = None
+    for ov in _probe_cases(study):
+        sc = load_scenario(study.base, ov)
+        if base_scenario is None:
+            base_scenario = sc
+    if store is not None:
+        try:
+            sc = load_scenario(study.base)
+            text = sc.to_toml() if hasattr(sc, "to_toml") else None
+        except Exception:  # noqa: BLE001 - a nicety, never a reason to stop
+            text = None
+        if text:
+            store.dir.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(store.dir / "base_scenario.toml", text)
+    return True
+
+
+class _Progress:
+    """A rich progress bar (cases done, failed, time left), or nothing."""
+
+    def __init__(self, enabled: bool, title: str, total: int, done: int, failed: int):
+        self.enabled = enabled
+        self.failed = failed
+        if not enabled:
+            return
+        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                                   TimeElapsedColumn, TimeRemainingColumn)
+
+        self.bar = Progress(
+            TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+            TextColumn("[red]{task.fields[failed]} failed"), TextColumn("•"),
+            TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn(),
+            transient=False)
+        self.task = self.bar.add_task(title, total=total, completed=done, failed=failed)
+
+    def __enter__(self):
+        if self.enabled:
+            self.bar.start()
+        return self
+
+    def advance(self, ok: bool):
+        if not ok:
+            self.failed += 1
+        if self.enabled:
+            self.bar.update(self.task, advance=1, failed=self.failed)
+
+    def __exit__(self, *exc):
+        if self.enabled:
+            self.bar.stop()
+
+
+def execute_study(study: Study, out_dir, *, executor: str = "processes", scheduler: str | None = None,
+                  resume: bool = False, workers: int | None = None, progress: bool = True,
+                  runner: Callable | None = None, validate: bool | None = None,
+                  retry_failed: bool = False) -> Path:
+    """Run an expanded Study into `out_dir` (see run_study)."""
+    if executor not in EXECUTORS:
+        raise InputError("executor", executor, f"one of {', '.join(EXECUTORS)}")
+    runner = run_case if runner is None else runner
+    store = StudyStore(out_dir, study)
+    if validate is None:  # fake runners need no scenario; the real ones get checked up front
+        validate = bool(getattr(runner, "uses_scenario", False))
+    if validate:
+        validate_study(study, store=store)
+    records = store.prepare(resume)
+    finished = {i for i, r in records.items()
+                if r.get("status") == "ok" or (r.get("status") == "failed" and not retry_failed)}
+    tasks = []
+    for c in study.cases:
+        if c.index in finished:
+            continue
+        case_dir = str(store.case_dir(c.index)) if study.keeps(c) else None
+        tasks.append(Task(c.index, study.base, dict(c.overrides), case_dir))
+
+    n_failed = sum(1 for i in finished if records[i].get("status") == "failed")
+    store.write_dataset(records)
+    last_write = time.monotonic()
+    with _Progress(progress, study.name, len(study.cases), len(finished), n_failed) as bar:
+        for out in execute(tasks, runner, executor, workers=workers, scheduler=scheduler):
+            case_dir = out.get("case_dir")
+            record = {
+                "index": out["index"],
+                "overrides": out["overrides"],
+                "status": out["status"],
+                "metrics": out.get("metrics"),
+                "error": out.get("error"),
+                "traceback": out.get("traceback"),
+                "wall_time_s": out.get("wall_time_s"),
+                "pid": out.get("pid"),
+                "case_dir": str(Path(case_dir).relative_to(store.dir)) if case_dir else None,
+                "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            }
+            store.append(record)
+            records[record["index"]] = record
+            bar.advance(record["status"] == "ok")
+            if time.monotonic() - last_write >= _DATASET_EVERY_S:
+                store.write_dataset(records)
+                last_write = time.monotonic()
+    store.write_dataset(records)
+    return store.dir
+
+
+def run_study(study_path, out_dir, executor: str = "processes", scheduler: str | None = None,
+              resume: bool = False, workers: int | None = None, progress: bool = True, *,
+              runner: Callable | None = None, validate: bool | None = None,
+              retry_failed: bool = False) -> Path:
+    """Run the study file `study_path` into the directory `out_dir`; returns `out_dir`.
+
+    executor: ``serial`` | ``processes`` (all cores, or `workers`) | ``dask`` (a local
+    cluster, or the scheduler at `scheduler`). resume: keep every finished case of `out_dir`
+    and run the rest (failed cases count as finished unless `retry_failed`). runner: the
+    per-case function (default `run_case`). validate: load the scenario of the first case (and
+    of every axis value) before launching — default: for runners that use the scenario
+    (`run_case` and the paper's runner; any runner with ``uses_scenario = True``).
+    """
+    study = study_path if isinstance(study_path, Study) else load_study(study_path)
+    return execute_study(study, out_dir, executor=executor, scheduler=scheduler, resume=resume,
+                         workers=workers, progress=progress, runner=runner, validate=validate,
+                         retry_failed=retry_failed)

@@ -1,0 +1,251 @@
+"""A study's directory: the durable record of every finished case and the study dataset.
+
+Layout::
+
+    OUT/study.toml      copy of the study file as given (or as generated for the paper)
+    OUT/manifest.json   the expanded cases (index, overrides, grid position), base, dims
+    OUT/base_scenario.toml  the fully resolved base scenario (when the scenario layer is there)
+    OUT/cases.jsonl     one JSON line per finished case, appended + fsynced: the source of truth
+    OUT/study.nc        xarray Dataset of the metrics, rebuilt from cases.jsonl (atomic replace)
+    OUT/cases/NNNNN/    results.nc + summary.json of the cases the study keeps
+
+``cases.jsonl`` is appended with one ``write`` per line followed by flush and fsync, so a
+kill -9 loses at most the case that was running. A torn last line (a kill inside the write) is
+ignored on reading and cut off before the next append.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from ..errors import InputError
+from .runner import atomic_write_text, to_jsonable
+from .spec import Study
+
+__all__ = ["StudyStore", "flatten_metrics", "read_records", "build_dataset", "open_study"]
+
+CASES_FILE = "cases.jsonl"
+DATASET_FILE = "study.nc"
+
+# unit suffixes of summary keys (PHYSICS.md §9: the unit is in the key)
+_SUFFIX_UNITS = [
+    ("_N_m", "N m"), ("_rad_s", "rad/s"), ("_m_s", "m/s"), ("_N", "N"), ("_m", "m"), ("_s", "s"),
+    ("_J", "J"), ("_W", "W"), ("_Pa", "Pa"), ("_rad", "rad"), ("_deg", "deg"), ("_Hz", "Hz"),
+    ("_rpm", "rpm"), ("_kg", "kg"), ("_mm", "mm"),
+]
+
+
+def flatten_metrics(metrics: dict, prefix: str = "") -> dict:
+    """Nested dicts become dotted keys: {"peak_radial_force_N": {"upper": 1}} ->
+    {"peak_radial_force_N.upper": 1}. Lists become JSON text."""
+    out = {}
+    for k, v in (metrics or {}).items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(flatten_metrics(v, key + "."))
+        elif isinstance(v, (list, tuple)):
+            out[key] = json.dumps(to_jsonable(v))
+        else:
+            out[key] = v
+    return out
+
+
+def _unit_of(key: str) -> str:
+    stem = key.split(".")[0]
+    for suffix, unit in _SUFFIX_UNITS:
+        if stem.endswith(suffix):
+            return unit
+    return ""
+
+
+def read_records(path: Path) -> dict[int, dict]:
+    """The last record of every case index in a cases.jsonl (torn or bad lines skipped)."""
+    records: dict[int, dict] = {}
+    path = Path(path)
+    if not path.exists():
+        return records
+    with open(path, "r", encoding="utf-8", errors="replace") as fh:
+        for line in fh:
+            if not line.endswith("\n"):
+                break  # torn last line
+            try:
+                rec = json.loads(line)
+                records[int(rec["index"])] = rec
+            except (ValueError, KeyError, TypeError):
+                continue
+    return records
+
+
+def _is_number(v) -> bool:
+    return v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) or isinstance(v, bool)
+
+
+def build_dataset(study: Study, records: dict[int, dict]) -> xr.Dataset:
+    """The study dataset: one dimension per axis (grid) or `case` (zip / random)."""
+    dims, shape = study.dims, study.shape
+    n = len(study.cases)
+    flat = {i: flatten_metrics(r.get("metrics") or {}) for i, r in records.items()
+            if r.get("status") == "ok"}
+    keys: list[str] = []
+    for m in flat.values():
+        for k in m:
+            if k not in keys:
+                keys.append(k)
+    numeric = {k: all(_is_number(m.get(k)) for m in flat.values()) for k in keys}
+
+    def _grid(fill, dtype):
+        return np.full(shape, fill, dtype=dtype)
+
+    data_vars = {}
+    status = _grid("pending", object)
+    error = _grid("", object)
+    wall = _grid(np.nan, float)
+    index = _grid(-1, np.int64)
+    for c in study.cases:
+        index[c.position] = c.index
+        r = records.get(c.index)
+        if r is None:
+            continue
+        status[c.position] = r.get("status", "pending")
+        error[c.position] = r.get("error") or ""
+        w = r.get("wall_time_s")
+        wall[c.position] = np.nan if w is None else float(w)
+    data_vars["status"] = (dims, status.astype(str), {"long_name": "case status: ok / failed / pending"})
+    data_vars["error"] = (dims, error.astype(str), {"long_name": "error message of a failed case"})
+    data_vars["case_index"] = (dims, index, {"long_name": "case index (line key in cases.jsonl)"})
+    data_vars["wall_time_s"] = (dims, wall, {"units": "s", "long_name": "wall time of the case"})
+    for k in keys:
+        if numeric[k]:
+            arr = _grid(np.nan, float)
+            for c in study.cases:
+                v = flat.get(c.index, {}).get(k)
+                if v is not None:
+                    arr[c.position] = float(v)
+        else:
+            arr = _grid("", object)
+            for c in study.cases:
+                v = flat.get(c.index, {}).get(k)
+                if v is not None:
+                    arr[c.position] = str(v)
+            arr = arr.astype(str)
+        attrs = {"long_name": k}
+        unit = _unit_of(k)
+        if unit and numeric[k]:
+            attrs["units"] = unit
+        data_vars[k] = (dims, arr, attrs)
+
+    coords = {}
+    for a in study.axes:
+        vals = np.asarray(a.coords, dtype=float if not any(isinstance(c, str) for c in a.coords) else str)
+        attrs = {"path": a.path, "long_name": a.path, "override_values": json.dumps(list(a.values))}
+        if a.unit:
+            attrs["units"] = a.unit
+        if study.mode == "grid":
+            coords[a.name] = (a.name, vals, attrs)
+        else:
+            coords[a.name] = ("case", vals, attrs)
+    if study.mode != "grid":
+        coords["case"] = ("case", np.arange(n))
+    from .. import __version__
+
+    attrs = {
+        "study_name": study.name,
+        "study_mode": study.mode,
+        "study_base": study.base,
+        "study_set": json.dumps(study.fixed),
+        "study_fingerprint": study.fingerprint(),
+        "study_toml": study.source_text,
+        "rotordrop_version": __version__,
+        "cases_total": n,
+        "cases_ok": int(sum(1 for r in records.values() if r.get("status") == "ok")),
+        "cases_failed": int(sum(1 for r in records.values() if r.get("status") == "failed")),
+    }
+    attrs.update({k: v for k, v in study.extra_attrs.items() if isinstance(v, (str, int, float))})
+    return xr.Dataset(data_vars, coords=coords, attrs=attrs)
+
+
+class StudyStore:
+    """The output directory of one study."""
+
+    def __init__(self, out_dir, study: Study):
+        self.dir = Path(out_dir)
+        self.study = study
+        self.cases_path = self.dir / CASES_FILE
+        self.dataset_path = self.dir / DATASET_FILE
+
+    def case_dir(self, index: int) -> Path:
+        return self.dir / "cases" / f"{index:05d}"
+
+    def prepare(self, resume: bool) -> dict[int, dict]:
+        """Create or reopen the directory; returns the finished records (on resume)."""
+        manifest_path = self.dir / "manifest.json"
+        existing = read_records(self.cases_path)
+        if manifest_path.exists() or existing:
+            if not resume:
+                if existing:
+                    raise InputError("out_dir", str(self.dir),
+                                     "already holds a study with finished cases; pass --resume to continue it or choose a new directory")
+            else:
+                try:
+                    old = json.loads(manifest_path.read_text(encoding="utf-8"))
+                except (OSError, ValueError):
+                    old = None
+                if old is not None and old.get("fingerprint") != self.study.fingerprint():
+                    raise InputError("out_dir", str(self.dir),
+                                     "holds a different study (its cases differ from this study file's); resume with the same study file or choose a new directory")
+                for i, r in existing.items():
+                    if i >= len(self.study.cases) or r.get("overrides") != to_jsonable(self.study.cases[i].overrides):
+                        raise InputError("out_dir", str(self.dir),
+                                         f"case {i} in cases.jsonl does not match this study; resume with the same study file")
+        self.dir.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(self.dir / "study.toml", self.study.source_text)
+        atomic_write_text(manifest_path, json.dumps(to_jsonable(self.study.manifest()), indent=1) + "\n")
+        self._repair_tail()
+        return existing if resume else {}
+
+    def _repair_tail(self) -> None:
+        """Cut a torn last line so the next append starts on a fresh line."""
+        if not self.cases_path.exists():
+            return
+        with open(self.cases_path, "rb+") as fh:
+            data = fh.read()
+            if data and not data.endswith(b"\n"):
+                cut = data.rfind(b"\n") + 1
+                fh.truncate(cut)
+                fh.flush()
+                os.fsync(fh.fileno())
+
+    def append(self, record: dict) -> None:
+        line = json.dumps(to_jsonable(record), sort_keys=True, allow_nan=False) + "\n"
+        fd = os.open(self.cases_path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            view = memoryview(line.encode("utf-8"))
+            while view:
+                n = os.write(fd, view)
+                view = view[n:]
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+    def write_dataset(self, records: dict[int, dict]) -> Path:
+        ds = build_dataset(self.study, records)
+        tmp = self.dir / f".{DATASET_FILE}.{os.getpid()}.tmp"
+        ds.to_netcdf(tmp, engine="h5netcdf")
+        os.replace(tmp, self.dataset_path)
+        return self.dataset_path
+
+
+def open_study(out_dir) -> xr.Dataset:
+    """Open a study's dataset (loaded into memory, file closed)."""
+    with xr.open_dataset(Path(out_dir) / DATASET_FILE, engine="h5netcdf") as ds:
+        return ds.load()
+
+
+def _finite(x) -> bool:
+    return isinstance(x, (int, float)) and math.isfinite(x)

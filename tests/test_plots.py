@@ -1,0 +1,203 @@
+"""Run figures drawn from a synthetic result dataset that follows docs/dev/contracts.md."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import xarray as xr
+from matplotlib.figure import Figure
+
+from rotordrop.plots.figures import (
+    plot_axial_displacement,
+    plot_energy,
+    plot_forces,
+    plot_housing_force,
+    plot_orbit_3d,
+    plot_orbits,
+    plot_speeds,
+    save_run_figures,
+)
+
+N_SAMPLES = 200
+BEARINGS = ["upper", "lower"]
+RADIAL_CLEARANCE = np.array([0.25e-3, 0.30e-3])  # m
+AXIAL_CLEARANCE = 0.4e-3  # m
+ORBIT_RADIUS = 0.2e-3  # m
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def make_result_dataset(n: int = N_SAMPLES) -> xr.Dataset:
+    """A small drop: the rotor settles axially and whirls on a circle inside the clearance."""
+    t = np.linspace(0.0, 0.1, n)
+    omega = 2000.0  # rad/s
+    phase = 2 * np.pi * 50.0 * t
+    scale = np.array([1.0, 0.8])
+    orbit_x = ORBIT_RADIUS * np.cos(phase)[:, None] * scale
+    orbit_y = ORBIT_RADIUS * np.sin(phase)[:, None] * scale
+    zeros_b = np.zeros((n, 2))
+    tb = ("time", "bearing")
+
+    def var(dims, data, units, long_name):
+        return xr.Variable(dims, data, attrs={"units": units, "long_name": long_name})
+
+    kinetic = 0.5 * 40.0 * 0.05**2 * (omega * np.exp(-t)) ** 2
+    potential = 40.0 * 9.81 * (-AXIAL_CLEARANCE * (1 - np.exp(-t / 0.01)))
+    dissipated = kinetic[0] - kinetic + 0.01 * t
+    data_vars = {
+        "rotor_x": var("time", orbit_x[:, 0] * 0.9, "m", "rotor x"),
+        "rotor_y": var("time", orbit_y[:, 0] * 0.9, "m", "rotor y"),
+        "rotor_z": var("time", -AXIAL_CLEARANCE * (1 - np.exp(-t / 0.01)), "m", "rotor z"),
+        "rotor_theta_x": var("time", np.zeros(n), "rad", "tilt x"),
+        "rotor_theta_y": var("time", np.zeros(n), "rad", "tilt y"),
+        "rotor_speed": var("time", omega * np.exp(-t), "rad/s", "spin speed"),
+        "orbit_x": var(tb, orbit_x, "m", "orbit x"),
+        "orbit_y": var(tb, orbit_y, "m", "orbit y"),
+        "orbit_rel_x": var(tb, orbit_x, "m", "orbit x rel"),
+        "orbit_rel_y": var(tb, orbit_y, "m", "orbit y rel"),
+        "ring_x": var(tb, zeros_b, "m", "ring x"),
+        "ring_y": var(tb, zeros_b, "m", "ring y"),
+        "ring_z": var(tb, zeros_b, "m", "ring z"),
+        "ring_speed": var(tb, omega * (1 - np.exp(-t / 0.02))[:, None] * [0.9, 0.7],
+                          "rad/s", "ring speed"),
+        "axial_force": var(tb, np.column_stack([400 + 50 * np.sin(phase), np.zeros(n)]),
+                           "N", "axial force"),
+        "radial_force": var(tb, 300 + 100 * np.cos(phase)[:, None] * scale, "N", "radial force"),
+        "housing_force_axial": var(tb, np.column_stack([420 + 40 * np.sin(phase), np.zeros(n)]),
+                                   "N", "housing axial"),
+        "housing_force_radial": var(tb, 280 + 90 * np.cos(phase)[:, None] * scale, "N",
+                                    "housing radial"),
+        "energy_kinetic": var("time", kinetic, "J", "kinetic"),
+        "energy_potential": var("time", potential, "J", "potential"),
+        "energy_dissipated": var("time", dissipated, "J", "dissipated"),
+        "work_external": var("time", np.zeros(n), "J", "external work"),
+        "energy_residual": var("time", 1e-6 * np.sin(phase), "J", "residual"),
+        "radial_clearance": var("bearing", RADIAL_CLEARANCE, "m", "radial clearance"),
+    }
+    return xr.Dataset(
+        data_vars,
+        coords={"time": ("time", t, {"units": "s"}), "bearing": BEARINGS},
+        attrs={
+            "scenario_name": "synthetic-test",
+            "axial_clearance_m": AXIAL_CLEARANCE,
+            "rotor_mass_kg": 40.0,
+            "gravity_m_s2": 9.81,
+            "nominal_speed_rad_s": omega,
+        },
+    )
+
+
+@pytest.fixture(scope="module")
+def result_ds() -> xr.Dataset:
+    return make_result_dataset()
+
+
+def _radius_mm(line) -> np.ndarray:
+    x, y = (np.asarray(a, dtype=float) for a in line.get_data())
+    return np.hypot(x, y)
+
+
+def _clearance_lines(ax):
+    return [ln for ln in ax.get_lines() if ln.get_label() == "clearance"]
+
+
+def test_orbits_panel_per_bearing_with_clearance_circle(result_ds):
+    fig = plot_orbits(result_ds)
+    assert isinstance(fig, Figure)
+    assert len(fig.axes) == 2
+    for ax, bearing, clearance in zip(fig.axes, BEARINGS, RADIAL_CLEARANCE):
+        assert bearing in ax.get_title()
+        (circle,) = _clearance_lines(ax)
+        assert circle.get_linestyle() == "--"
+        np.testing.assert_allclose(_radius_mm(circle), clearance * 1e3, rtol=1e-9)
+        assert ax.get_aspect() == 1.0
+        assert "mm" in ax.get_xlabel() and "mm" in ax.get_ylabel()
+        # the orbit itself, in mm
+        orbit = ax.get_lines()[0]
+        assert _radius_mm(orbit).max() == pytest.approx(ORBIT_RADIUS * 1e3, rel=0.3)
+    assert "synthetic-test" in fig._suptitle.get_text()
+
+
+def test_forces(result_ds):
+    fig = plot_forces(result_ds)
+    assert len(fig.axes) == 2
+    axial, radial = fig.axes
+    assert len(axial.get_lines()) == 1
+    np.testing.assert_allclose(axial.get_lines()[0].get_ydata(),
+                               result_ds["axial_force"].sel(bearing="upper").values)
+    assert len(radial.get_lines()) == 2
+    assert "[N]" in axial.get_ylabel() and "[N]" in radial.get_ylabel()
+    assert "time" in radial.get_xlabel()
+
+
+def test_axial_displacement_has_clearance_line(result_ds):
+    fig = plot_axial_displacement(result_ds)
+    (ax,) = fig.axes
+    assert "mm" in ax.get_ylabel()
+    lines = ax.get_lines()
+    assert len(lines) == 2
+    np.testing.assert_allclose(lines[1].get_ydata(), -AXIAL_CLEARANCE * 1e3)
+    np.testing.assert_allclose(lines[0].get_ydata().min(), result_ds.rotor_z.values.min() * 1e3)
+
+
+def test_speeds_in_rpm(result_ds):
+    fig = plot_speeds(result_ds)
+    (ax,) = fig.axes
+    assert "r/min" in ax.get_ylabel()
+    lines = ax.get_lines()
+    assert len(lines) == 3
+    assert lines[0].get_ydata()[0] == pytest.approx(2000.0 * 60 / (2 * np.pi))
+
+
+def test_energy(result_ds):
+    fig = plot_energy(result_ds)
+    assert len(fig.axes) == 2
+    terms, residual = fig.axes
+    assert {ln.get_label() for ln in terms.get_lines()} == {
+        "kinetic", "potential", "dissipated", "external work"}
+    assert len(residual.get_lines()) == 1
+    assert "[J]" in terms.get_ylabel() and "[J]" in residual.get_ylabel()
+
+
+def test_orbit_3d(result_ds):
+    fig = plot_orbit_3d(result_ds)
+    (ax,) = fig.axes
+    assert ax.name == "3d"
+    circles = _clearance_lines(ax)
+    assert len(circles) == 1
+    xs, ys, zs = circles[0].get_data_3d()
+    np.testing.assert_allclose(np.hypot(ys, zs), RADIAL_CLEARANCE[0] * 1e3, rtol=1e-9)
+    assert "mm" in ax.get_ylabel() and "mm" in ax.get_zlabel()
+
+
+def test_housing_force(result_ds):
+    fig = plot_housing_force(result_ds)
+    assert len(fig.axes) == 2
+    for ax in fig.axes:
+        assert len(ax.get_lines()) == 2
+        assert "[N]" in ax.get_ylabel()
+
+
+def test_no_pyplot_state_leaks(result_ds):
+    import matplotlib.pyplot as plt
+
+    before = plt.get_fignums()
+    plot_orbits(result_ds)
+    assert plt.get_fignums() == before
+
+
+def test_title_without_scenario_name(result_ds):
+    ds = result_ds.copy()
+    ds.attrs = {k: v for k, v in ds.attrs.items() if k != "scenario_name"}
+    fig = plot_speeds(ds)
+    assert "None" not in fig._suptitle.get_text()
+
+
+def test_save_run_figures_writes_valid_pngs(result_ds, tmp_path):
+    paths = save_run_figures(result_ds, tmp_path / "run")
+    names = {p.name for p in paths}
+    assert names == {"orbit.png", "forces.png", "axial_displacement.png", "speeds.png",
+                     "energy.png", "orbit_3d.png", "housing_force.png"}
+    for path in paths:
+        data = path.read_bytes()
+        assert data[:8] == PNG_MAGIC
+        assert len(data) > 10_000

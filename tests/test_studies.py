@@ -179,6 +179,20 @@ def test_executors_give_the_same_numbers(tmp_path):
         xr.testing.assert_identical(a, b)
 
 
+def test_a_dead_worker_is_recorded_as_lost_and_rerun_on_resume(tmp_path):
+    p = _write(tmp_path, GRID)
+    out = run_study(p, tmp_path / "out", executor="processes", workers=2, progress=False,
+                    runner=FakeRunner(crash_if=("rotor.mass", "45 kg"), sleep=0.05))
+    recs = read_records(out / "cases.jsonl")
+    assert sorted(recs) == list(range(6))
+    lost = [i for i, r in recs.items() if r.get("lost")]
+    assert 4 in lost or 5 in lost  # the cases of the crashing worker, at least
+    assert all(recs[i]["status"] == "failed" and "worker lost" in recs[i]["error"] for i in lost)
+    run_study(p, out, executor="processes", workers=2, progress=False, runner=FakeRunner(), resume=True)
+    after = read_records(out / "cases.jsonl")
+    assert all(after[i]["status"] == "ok" for i in lost)
+
+
 _KILL_SCRIPT = """
 import sys
 from rotordrop.studies import run_study
@@ -249,3 +263,38 @@ def test_full_paper_grid_shape():
     assert {k: s.shape for k, s in st.items()} == {"table2": (5, 6), "table3": (5, 6), "table4": (4, 6)}
     assert st["table2"].fixed == {"upper.clearance.axial": "0.25 mm", "drop.speed": "20000 rpm"}
     assert sum(s.keeps(c) for s in st.values() for c in s.cases) == 2 * (5 + 5 + 4)
+
+
+# ------------------------------------------------------------------ one tiny real study
+
+
+def _without_timing(metrics: dict) -> dict:
+    return {k: v for k, v in metrics.items() if "wall_time" not in k}
+
+
+@pytest.mark.slow  # ~17 s on 2 cores with numba's cache warm; compiling in each worker takes longer
+def test_tiny_real_study_same_numbers_serial_and_processes(tmp_path):
+    pytest.importorskip("rotordrop.simulate")
+    p = _write(tmp_path, """
+        [study]
+        name = "tiny-real"
+        base = "Pang2023"
+        keep_results = "all"
+        [study.set]
+        "drop.duration" = "0.01 s"
+        [[axis]]
+        path = "eccentric.angle"
+        values = ["0 deg", "0.05 deg"]
+        """)
+    a = run_study(p, tmp_path / "serial", executor="serial", progress=False)
+    b = run_study(p, tmp_path / "processes", executor="processes", workers=2, progress=False)
+    ra, rb = read_records(a / "cases.jsonl"), read_records(b / "cases.jsonl")
+    assert all(r["status"] == "ok" for r in ra.values()), [r.get("error") for r in ra.values()]
+    assert {i: _without_timing(r["metrics"]) for i, r in ra.items()} == \
+        {i: _without_timing(r["metrics"]) for i, r in rb.items()}
+    assert (a / "base_scenario.toml").exists()
+    ds = open_study(a)
+    assert ds["peak_axial_force_N"].dims == ("eccentric.angle",)
+    assert np.all(ds["peak_axial_force_N"].values > 0)
+    with xr.open_dataset(a / "cases" / "00001" / "results.nc", engine="h5netcdf") as res:
+        assert "axial_force" in res and res.attrs.get("scenario_toml")

@@ -226,6 +226,7 @@ class Solver(_Model):
     atol: Annotated[float, Positive] = Field(1.0e-9, description="absolute tolerance on positions (m); rates scaled")
     max_step: Annotated[Time, Positive] = 1.0e-4
     output_rate: Annotated[Annotated[float, _quantity("1/s")], Positive] = Field(20000.0, description="samples per second of simulated time (Hz)")
+    max_steps: Annotated[int, Field(ge=1)] = Field(50_000_000, description="give up after this many steps")
     store_ball_loads: bool = False
     chunk: Annotated[Time, Positive] = Field(0.005, description="simulated time per compiled call (progress, checks) (s)")
 

@@ -60,7 +60,7 @@ def dopri_chunk(t, y, h, t_end, p, rtol, atol, h_max, k1, t_out, y_out, i_out, s
     n_out = t_out.shape[0]
     none = np.zeros(0)
     steps = 0
-    while t < t_end:
+    while t_end - t > 1e-13 * max(1.0, abs(t)):
         if steps >= max_steps:
             return t, h, i_out, STATUS_MAX_STEPS
         if h > h_max:
@@ -136,4 +136,9 @@ def dopri_chunk(t, y, h, t_end, p, rtol, atol, h_max, k1, t_out, y_out, i_out, s
         else:
             stats[2] += 1
             h *= max(0.2, 0.9 * err ** -0.2)
-    return t, h, i_out, STATUS_OK
+    # close a rounding-sized remainder without a step
+    while i_out < n_out and t_out[i_out] <= t_end:
+        for i in range(n):
+            y_out[i_out, i] = y[i]
+        i_out += 1
+    return t_end, h, i_out, STATUS_OK

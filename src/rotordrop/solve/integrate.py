@@ -83,10 +83,11 @@ def _integrate_dopri(model: Model, t_out: np.ndarray, progress) -> Integration:
     t_end_all = t_out[-1]
     stop_speed = model.scenario.drop.stop_speed
     status = STATUS_OK
-    while t < t_end_all:
+    while t_end_all - t > 1e-13 * max(1.0, t):
         t_end = min(t + sol.chunk, t_end_all)
         t, h, i_out, status = dopri_chunk(t, y, h, t_end, p, sol.rtol, model.atol, sol.max_step, k1,
-                                          t_out, y_out, i_out, stats, 50_000_000, L.N_CONTROLLED)
+                                          t_out, y_out, i_out, stats,
+                                          sol.max_steps - int(stats[1] + stats[2]), L.N_CONTROLLED)
         if status != STATUS_OK:
             break
         if not np.all(np.isfinite(y)):

@@ -2,7 +2,9 @@
 
 Every executor takes the same tasks and the same picklable runner and yields one outcome per
 case as it finishes (in completion order). A runner's exception never escapes: the case is
-reported as failed with its message and a short traceback, and the others go on.
+reported as failed with its message and a short traceback, and the others go on. A case
+whose worker died (killed, out of memory) is reported failed with ``lost = True``; a resumed
+study runs it again.
 """
 
 from __future__ import annotations
@@ -81,7 +83,7 @@ def _processes(runner, tasks, workers) -> Iterator[dict]:
                 except Exception as exc:  # a worker died (killed, out of memory): record, go on
                     out = {"index": task.index, "overrides": task.overrides, "status": "failed",
                            "metrics": None, "error": f"worker lost: {type(exc).__name__}: {exc}",
-                           "traceback": None, "wall_time_s": None, "case_dir": None}
+                           "traceback": None, "wall_time_s": None, "case_dir": None, "lost": True}
                 yield out
         clean = True
     finally:
@@ -113,7 +115,7 @@ def _dask(runner, tasks, workers, scheduler) -> Iterator[dict]:
             except Exception as exc:
                 yield {"index": task.index, "overrides": task.overrides, "status": "failed",
                        "metrics": None, "error": f"dask task lost: {type(exc).__name__}: {exc}",
-                       "traceback": None, "wall_time_s": None, "case_dir": None}
+                       "traceback": None, "wall_time_s": None, "case_dir": None, "lost": True}
             fut.release()
     finally:
         client.close()

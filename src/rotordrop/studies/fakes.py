@@ -34,6 +34,7 @@ class FakeRunner:
     - ``sleep``: seconds to wait per case (to have time to kill a study);
     - ``fail_if``: ``(path, value)`` — raise RuntimeError when ``overrides[path] == value``;
     - ``write_files``: write a small ``summary.json`` (and a tiny results.nc) into case_dir;
+    - ``crash_if``: ``(path, value)`` — kill the worker process (os._exit) at that case;
     - ``paper``: also return the seed's quantities under ``paper`` and write a results.nc
       with the contract's variable names (for the paper study's figures and comparison).
     """
@@ -43,6 +44,7 @@ class FakeRunner:
     fail_if: tuple | None = None
     write_files: bool = True
     paper: bool = False
+    crash_if: tuple | None = None
 
     def __call__(self, base, overrides, case_dir=None) -> dict:
         if self.log:
@@ -52,6 +54,8 @@ class FakeRunner:
                 os.fsync(fh.fileno())
         if self.sleep:
             time.sleep(self.sleep)
+        if self.crash_if is not None and str(overrides.get(self.crash_if[0])) == str(self.crash_if[1]):
+            os._exit(3)
         if self.fail_if is not None and str(overrides.get(self.fail_if[0])) == str(self.fail_if[1]):
             raise RuntimeError(f"fake failure at {self.fail_if[0]} = {self.fail_if[1]}")
         xs = [_number(v) for _, v in sorted(overrides.items())]

@@ -114,7 +114,8 @@ def execute_study(study: Study, out_dir, *, executor: str = "processes", schedul
         validate_study(study, store=store)
     records = store.prepare(resume)
     finished = {i for i, r in records.items()
-                if r.get("status") == "ok" or (r.get("status") == "failed" and not retry_failed)}
+                if r.get("status") == "ok"
+                or (r.get("status") == "failed" and not retry_failed and not r.get("lost"))}
     tasks = []
     for c in study.cases:
         if c.index in finished:
@@ -140,6 +141,8 @@ def execute_study(study: Study, out_dir, *, executor: str = "processes", schedul
                 "case_dir": str(Path(case_dir).relative_to(store.dir)) if case_dir else None,
                 "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
             }
+            if out.get("lost"):
+                record["lost"] = True
             store.append(record)
             records[record["index"]] = record
             bar.advance(record["status"] == "ok")

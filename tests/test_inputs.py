@@ -1,0 +1,104 @@
+"""Bad input: one clear message naming the field, the value and what is allowed; CLI exit 2."""
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from rotordrop.cli import app
+from rotordrop.errors import InputError, SolverError
+from rotordrop.scenario import load_scenario
+from rotordrop.simulate import simulate
+
+runner = CliRunner()
+
+BAD = [
+    ({"rotor.mass": 0}, "rotor.mass", "greater than 0"),
+    ({"rotor.mass": "-45 kg"}, "rotor.mass", "greater than 0"),
+    ({"rotor.polar_inertia": 0}, "rotor.polar_inertia", "greater than 0"),
+    ({"upper.clearance.radial": "-0.2 mm"}, "upper.clearance.radial", "greater than 0"),
+    ({"rotor.mass": "45 blorbs"}, "rotor.mass", "cannot parse"),
+    ({"rotor.mass": "45 m"}, "rotor.mass", "wrong dimension"),
+    ({"drop.speed": "nan rpm"}, "drop.speed", "finite"),
+    ({"drop.speed": float("inf")}, "drop.speed", "finite"),
+    ({"rotor.colour": "red"}, "rotor.colour", "unknown key"),
+    ({"upper.contact.axial.law": "sticky"}, "upper.contact.axial.law", "impact"),
+    ({"upper.friction.radial.law": "glue"}, "upper.friction.radial.law", "coulomb"),
+]
+
+
+@pytest.mark.parametrize("overrides, field, allowed", BAD)
+def test_bad_field_names_field_value_and_allowed(overrides, field, allowed):
+    with pytest.raises(InputError) as exc:
+        load_scenario("Pang2023", overrides)
+    assert exc.value.field == field
+    assert allowed in str(exc.value)
+
+
+def test_unknown_preset_and_bearing():
+    with pytest.raises(InputError, match="Pang2023"):
+        load_scenario("NoSuchPreset")
+    with pytest.raises(InputError, match="known bearings"):
+        simulate(load_scenario("Pang2023", {"upper.bearing": "6205-XYZ"}))
+
+
+def test_contact_stiffness_with_wrong_unit_is_rejected():
+    with pytest.raises(InputError, match="upper.contact.axial.stiffness"):
+        simulate(load_scenario("Pang2023", {"upper.contact.axial.stiffness": "1e5 N/mm"}))
+
+
+def test_initial_overlap_is_rejected():
+    # a 0.5° inclined axis puts the bearing planes 0.87 mm off centre: already in the bores
+    with pytest.raises(InputError) as exc:
+        simulate(load_scenario("Pang2023", {"eccentric.angle": "0.5 deg"}))
+    assert "already touches" in str(exc.value)
+    assert exc.value.field.endswith("clearance.radial")
+
+
+@pytest.mark.parametrize("args", [
+    ["run", "--set", "rotor.mass=-1", "--no-figures"],
+    ["run", "NoSuchPreset"],
+    ["run", "--set", "drop.speed='20000 blorbs'"],
+    ["run", "--set", "rotor.mas=45"],
+    ["run", "--set", "eccentric.angle='0.5 deg'", "--no-figures"],
+    ["show", "--set", "upper.support=springy"],
+    ["bearing", "NOPE"],
+])
+def test_cli_user_errors_exit_2_without_traceback(args, tmp_path):
+    res = runner.invoke(app, args + (["--out", str(tmp_path)] if args[0] == "run" else []))
+    assert res.exit_code == 2, res.output
+    assert "Traceback" not in res.output
+    assert "error:" in res.output
+
+
+def test_solver_failure_keeps_partial_results(tmp_path):
+    sc = load_scenario("Pang2023-centric", {"solver.max_steps": 400, "drop.duration": 0.05})
+    with pytest.raises(SolverError) as exc:
+        simulate(sc)
+    part = exc.value.partial
+    assert part is not None
+    t = part.dataset.time.values
+    assert 0 < t[-1] < 0.05 and t.size > 10
+    # the CLI writes what was computed and exits non-zero (not 2: not a user error)
+    res = runner.invoke(app, ["run", "Pang2023-centric", "--set", "solver.max_steps=400",
+                              "--set", "drop.duration=0.05", "--out", str(tmp_path), "--no-figures"])
+    assert res.exit_code == 1
+    assert (tmp_path / "results.nc").exists()
+    assert json.loads((tmp_path / "summary.json").read_text())["rotor_speed_end_rad_s"] > 0
+
+
+def test_run_writes_results_summary_and_figures(tmp_path):
+    import xarray as xr
+
+    res = runner.invoke(app, ["run", "Pang2023-centric", "--set", "drop.duration=0.02", "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    ds = xr.open_dataset(tmp_path / "results.nc", engine="h5netcdf")
+    assert ds.axial_force.attrs["units"] == "N"
+    assert "Pang2023-centric" in ds.attrs["scenario_toml"]
+    assert ds.attrs["rotordrop_version"]
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert all(k.endswith(("_N", "_m", "_s", "_J", "_Pa", "_rad_s")) or not isinstance(v, float)
+               or k in ("energy_residual_relative", "whirl_frequency_ratio_upper", "whirl_frequency_ratio_lower",
+                        "contact_fraction_upper", "contact_fraction_lower")
+               for k, v in summary.items())
+    assert (tmp_path / "orbit.png").stat().st_size > 10_000

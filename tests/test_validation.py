@@ -1,0 +1,162 @@
+"""Closed-form checks of the whole model (DATA.md §3) and the energy audit on real drops."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rotordrop.physics.laws import restitution_from_hysteresis
+from rotordrop.simulate import simulate
+
+G = 9.80665
+
+
+def test_free_fall_to_first_contact(quiet_drop):
+    sc = quiet_drop(**{"drop.duration": 0.01})
+    r = simulate(sc)
+    gap = sc.upper.clearance.axial
+    expected = math.sqrt(2 * gap / G)  # 6.386 ms for 0.2 mm
+    assert r.summary["first_axial_contact_time_s"] == pytest.approx(expected, rel=1e-3)
+    # the fall itself is the parabola −g t²/2 until the pad touches
+    ds = r.dataset
+    before = ds.where(ds.time < expected * 0.999, drop=True)
+    t = before.time.values
+    assert np.allclose(before.rotor_z.values, -0.5 * G * t**2, rtol=0, atol=1e-9)
+
+
+def test_undamped_hertz_impact_on_rigid_support(quiet_drop):
+    """F_max from K δ^(n+1)/(n+1) = m v²/2 + m g δ (gravity on during the contact)."""
+    k, n = 3.1623e9, 1.5
+    sc = quiet_drop(**{"drop.duration": 0.012, "upper.support": "rigid", "lower.support": "rigid",
+                       "upper.contact.axial.law": "power", "upper.contact.axial.stiffness": k,
+                       "upper.contact.axial.damping": 0.0, "upper.friction.axial.mu_dynamic": 0.0,
+                       "upper.friction.axial.mu_static": 0.0})
+    r = simulate(sc)
+    m, gap = sc.rotor.mass, sc.upper.clearance.axial
+    from scipy.optimize import brentq
+
+    d = brentq(lambda d: k * d ** (n + 1) / (n + 1) - m * G * gap - m * G * d, 1e-7, 1e-3)
+    assert k * d ** n == pytest.approx(3264, rel=2e-3)  # DATA.md's number
+    assert r.summary["peak_axial_force_N"] == pytest.approx(k * d ** n, rel=5e-3)
+    assert r.summary["max_penetration_axial_upper_m"] == pytest.approx(d, rel=5e-3)
+
+
+@pytest.mark.parametrize("law, e", [("flores", 0.8), ("hunt_crossley", 0.9), ("lankarani_nikravesh", 0.9)])
+def test_restitution_single_impact(law, e):
+    """No gravity, rigid ring, the rotor thrown at the ring face at v_ref: exit speed = e_model v."""
+    from rotordrop.scenario import load_scenario
+
+    v0 = 0.05
+    sc = load_scenario("Pang2023", {
+        "environment.gravity": 0.0, "drop.initial_state": "prescribed", "prescribed.vz": -v0,
+        "drop.speed": 0.0, "eccentric.angle": 0.0, "rotor.unbalance.balance_grade": 0.0,
+        "drop.duration": 0.012, "upper.support": "rigid", "lower.support": "rigid",
+        "upper.contact.axial.law": law, "upper.contact.axial.stiffness": 3.1623e9,
+        "upper.contact.axial.restitution": e, "upper.contact.axial.reference_speed": v0,
+        "upper.friction.axial.mu_dynamic": 0.0, "upper.friction.axial.mu_static": 0.0,
+        "solver.rtol": 1e-9, "solver.atol": 1e-12})
+    r = simulate(sc)
+    vz = r.dataset.rotor_z.differentiate("time").values
+    chi = {"flores": 1.6 * (1 - e) / e, "hunt_crossley": 1.5 * (1 - e),
+           "lankarani_nikravesh": 0.75 * (1 - e * e)}[law]
+    assert r.summary["peak_axial_force_N"] > 0
+    assert vz[-1] / v0 == pytest.approx(restitution_from_hysteresis(chi), rel=2e-3)
+
+
+def test_static_rest_carries_the_weight(quiet_drop):
+    sc = quiet_drop(**{"drop.duration": 0.25})
+    r = simulate(sc)
+    assert r.summary["settled_axial_force_N"] == pytest.approx(sc.rotor.mass * G, rel=2e-3)
+    # ring and housing see the weight too (fixed housing: rotor + inner rings)
+    ds = r.dataset
+    assert float(ds.radial_force.max()) < 1.0
+
+
+def _free_rotor(**extra):
+    from rotordrop.scenario import load_scenario
+
+    base = {"environment.gravity": 0.0, "rotor.unbalance.balance_grade": 0.0, "eccentric.angle": 0.0,
+            "drop.duration": 0.05, "solver.rtol": 1e-9, "solver.atol": 1e-12}
+    base.update(extra)
+    return simulate(load_scenario("Pang2023", base))
+
+
+def test_free_rotor_nutates_forward_at_jp_omega_over_jt():
+    omega = 2000.0
+    r = _free_rotor(**{"drop.speed": omega, "drop.initial_state": "prescribed",
+                       "prescribed.omega_x": 1e-3})
+    ds = r.dataset
+    sc_jp, sc_jt = 0.14, 0.52
+    th = ds.rotor_theta_x.values + 1j * ds.rotor_theta_y.values
+    # Θ = A e^{iωt} + B: its rate turns at ω about the origin
+    rate = np.diff(np.unwrap(np.angle(np.gradient(th, ds.time.values)))) / np.diff(ds.time.values)
+    assert np.median(rate) == pytest.approx(sc_jp * omega / sc_jt, rel=1e-3)  # forward: positive
+
+
+def test_couple_unbalance_keeps_geometric_axis_on_its_cone():
+    """A free rotor spinning about its principal axis: |θ| stays χ (PHYSICS.md §2 sign check)."""
+    chi = 5e-4
+    r = _free_rotor(**{"drop.speed": 2000.0, "drop.initial_state": "centered",
+                       "rotor.unbalance.couple_angle": chi})
+    th = np.hypot(r.dataset.rotor_theta_x.values, r.dataset.rotor_theta_y.values)
+    assert np.allclose(th, chi, rtol=1e-5)
+    # with the opposite sign of the forcing the cone would not hold: flip the start and see it drift
+    r2 = _free_rotor(**{"drop.speed": 2000.0, "drop.initial_state": "prescribed",
+                        "rotor.unbalance.couple_angle": chi, "prescribed.theta_x": 0.0,
+                        "prescribed.theta_y": chi})
+    th2 = np.hypot(r2.dataset.rotor_theta_x.values, r2.dataset.rotor_theta_y.values)
+    assert np.ptp(th2) > 0.5 * chi
+
+
+def test_static_unbalance_centered_keeps_com_still():
+    e_u = 2e-6
+    r = _free_rotor(**{"drop.speed": 2000.0, "drop.initial_state": "centered",
+                       "rotor.unbalance.eccentricity": e_u})
+    rr = np.hypot(r.dataset.rotor_x.values, r.dataset.rotor_y.values)
+    assert np.allclose(rr, e_u, rtol=1e-5)
+
+
+def test_energy_audit_closes_on_a_real_drop():
+    from rotordrop.scenario import load_scenario
+
+    r = simulate(load_scenario("Pang2023", {"drop.duration": 0.05}))
+    s = r.summary
+    assert s["energy_dissipated_J"] > 10.0  # the impact and the spin-up dissipate
+    assert s["energy_residual_relative"] < 1e-5
+
+
+def test_compiled_kernel_equals_uncompiled_reference():
+    from rotordrop.scenario import load_scenario
+    from rotordrop.solve.kernel import evaluate
+    from rotordrop.solve.model import build_model
+    from rotordrop.solve import layout as L
+
+    model = build_model(load_scenario("Pang2023"))
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        y = model.y0.copy()
+        # push the rotor into both bores and onto the pad, rings moving and spinning
+        y[[L.X, L.Y]] = 3e-4 * np.array([np.cos(phi := rng.uniform(0, 6.3)), np.sin(phi)])
+        y[L.Z] = -2.3e-4
+        y[[L.THX, L.THY]] = rng.normal(0, 2e-4, 2)
+        y[[L.VX, L.VY, L.VZ, L.WX, L.WY]] = rng.normal(0, 0.05, 5)
+        for b in range(2):
+            y[L.sb(b) + L.WB] = rng.uniform(0, 2000)
+            y[L.sb(b) + L.XB] = rng.normal(0, 1e-6)
+        d1, d2 = np.zeros_like(y), np.zeros_like(y)
+        o1, o2 = np.zeros(L.N_OBS), np.zeros(L.N_OBS)
+        evaluate(0.01, y, model.p, d1, o1)
+        evaluate.py_func(0.01, y, model.p, d2, o2)
+        assert np.allclose(d1, d2, rtol=1e-12, atol=1e-12)
+        assert np.allclose(o1, o2, rtol=1e-12, atol=1e-12, equal_nan=True)
+        assert o1[L.O_FAX] > 0 and o1[L.O_FRAD] > 0
+
+
+def test_scipy_backend_agrees_with_compiled_loop():
+    from rotordrop.scenario import load_scenario
+
+    over = {"drop.duration": 0.009, "eccentric.angle": 0.0}
+    a = simulate(load_scenario("Pang2023", over))
+    b = simulate(load_scenario("Pang2023", {**over, "solver.method": "LSODA"}))
+    assert b.summary["peak_axial_force_N"] == pytest.approx(a.summary["peak_axial_force_N"], rel=1e-3)
+    assert float(b.dataset.rotor_z[-1]) == pytest.approx(float(a.dataset.rotor_z[-1]), rel=1e-3)

@@ -50,6 +50,9 @@ def call_runner(runner: Callable, task: Task) -> dict:
         lines = "".join(tb).rstrip().splitlines()
         out.update(status="failed", metrics=None, error=f"{type(exc).__name__}: {exc}",
                    traceback="\n".join(lines[-_TRACEBACK_LINES:]))
+        partial = getattr(exc, "partial", None)  # SolverError: the run up to the failure
+        if partial is not None and isinstance(getattr(partial, "summary", None), dict):
+            out["partial_metrics"] = partial.summary
         if not (task.case_dir and os.path.isdir(task.case_dir)):
             out["case_dir"] = None
     else:

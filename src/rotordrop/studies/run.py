@@ -38,31 +38,24 @@ def _probe_cases(study: Study) -> list[dict]:
     return probes
 
 
-def validate_study(study: Study, *, store: StudyStore | None = None) -> bool:
+def validate_study(study: Study) -> str | None:
     """Load the scenario of the first case (and of every axis value) before anything runs.
 
-    Raises InputError at once on an unknown path or a bad value. Returns False, doing nothing,
-    if the scenario layer is not importable.
+    Raises InputError at once on an unknown path or a bad value. Returns the resolved base
+    scenario as TOML text (None if it cannot be rendered), or None, doing nothing, if the
+    scenario layer is not importable.
     """
     try:
         from ..scenario import load_scenario
     except ImportError:
-        return False
-    base_scenario = None
+        return None
     for ov in _probe_cases(study):
-        sc = load_scenario(study.base, ov)
-        if base_scenario is None:
-            base_scenario = sc
-    if store is not None:
-        try:
-            sc = load_scenario(study.base)
-            text = sc.to_toml() if hasattr(sc, "to_toml") else None
-        except Exception:  # noqa: BLE001 - a nicety, never a reason to stop
-            text = None
-        if text:
-            store.dir.mkdir(parents=True, exist_ok=True)
-            atomic_write_text(store.dir / "base_scenario.toml", text)
-    return True
+        load_scenario(study.base, ov)
+    try:
+        sc = load_scenario(study.base)
+        return sc.to_toml() if hasattr(sc, "to_toml") else None
+    except Exception:  # noqa: BLE001 - a nicety, never a reason to stop
+        return None
 
 
 class _Progress:
@@ -99,6 +92,28 @@ class _Progress:
             self.bar.stop()
 
 
+def _record(out: dict, store: StudyStore) -> dict:
+    """The cases.jsonl line of one executor outcome."""
+    case_dir = out.get("case_dir")
+    record = {
+        "index": out["index"],
+        "overrides": out["overrides"],
+        "status": out["status"],
+        "metrics": out.get("metrics"),
+        "error": out.get("error"),
+        "traceback": out.get("traceback"),
+        "wall_time_s": out.get("wall_time_s"),
+        "pid": out.get("pid"),
+        "case_dir": str(Path(case_dir).relative_to(store.dir)) if case_dir else None,
+        "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }
+    if out.get("partial_metrics") is not None:
+        record["partial_metrics"] = out["partial_metrics"]
+    if out.get("lost"):
+        record["lost"] = True
+    return record
+
+
 def execute_study(study: Study, out_dir, *, executor: str = "processes", scheduler: str | None = None,
                   resume: bool = False, workers: int | None = None, progress: bool = True,
                   runner: Callable | None = None, validate: bool | None = None,
@@ -110,9 +125,10 @@ def execute_study(study: Study, out_dir, *, executor: str = "processes", schedul
     store = StudyStore(out_dir, study)
     if validate is None:  # fake runners need no scenario; the real ones get checked up front
         validate = bool(getattr(runner, "uses_scenario", False))
-    if validate:
-        validate_study(study, store=store)
+    base_toml = validate_study(study) if validate else None
     records = store.prepare(resume)
+    if base_toml:
+        atomic_write_text(store.dir / "base_scenario.toml", base_toml)
     finished = {i for i, r in records.items()
                 if r.get("status") == "ok"
                 or (r.get("status") == "failed" and not retry_failed and not r.get("lost"))}
@@ -127,29 +143,17 @@ def execute_study(study: Study, out_dir, *, executor: str = "processes", schedul
     store.write_dataset(records)
     last_write = time.monotonic()
     with _Progress(progress, study.name, len(study.cases), len(finished), n_failed) as bar:
-        for out in execute(tasks, runner, executor, workers=workers, scheduler=scheduler):
-            case_dir = out.get("case_dir")
-            record = {
-                "index": out["index"],
-                "overrides": out["overrides"],
-                "status": out["status"],
-                "metrics": out.get("metrics"),
-                "error": out.get("error"),
-                "traceback": out.get("traceback"),
-                "wall_time_s": out.get("wall_time_s"),
-                "pid": out.get("pid"),
-                "case_dir": str(Path(case_dir).relative_to(store.dir)) if case_dir else None,
-                "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-            }
-            if out.get("lost"):
-                record["lost"] = True
-            store.append(record)
-            records[record["index"]] = record
-            bar.advance(record["status"] == "ok")
-            if time.monotonic() - last_write >= _DATASET_EVERY_S:
-                store.write_dataset(records)
-                last_write = time.monotonic()
-    store.write_dataset(records)
+        try:
+            for out in execute(tasks, runner, executor, workers=workers, scheduler=scheduler):
+                record = _record(out, store)
+                store.append(record)
+                records[record["index"]] = record
+                bar.advance(record["status"] == "ok")
+                if time.monotonic() - last_write >= _DATASET_EVERY_S:
+                    store.write_dataset(records)
+                    last_write = time.monotonic()
+        finally:  # interrupted or not, study.nc shows every recorded case
+            store.write_dataset(records)
     return store.dir
 
 

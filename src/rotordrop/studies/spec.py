@@ -320,6 +320,8 @@ def study_from_dict(data: dict, *, source_text: str = "", source_path: Path | No
             raise InputError(f"{where}: {kind}.path", path, "already fixed in [study.set]; sweep it or fix it, not both")
         if name in names_seen or name == "case":
             raise InputError(f"{where}: {kind}.name", name, "axis names must be unique and not 'case'")
+        if "/" in name:
+            raise InputError(f"{where}: {kind}.name", name, "a dimension name must not contain '/'")
         paths_seen.add(path)
         names_seen.add(name)
 
@@ -342,6 +344,9 @@ def study_from_dict(data: dict, *, source_text: str = "", source_path: Path | No
                     xs = np.linspace(a.start, a.stop, a.num)
                 xs = [float(x) for x in xs]
                 axes.append(Axis(a.path, name, tuple(_fmt(x, a.unit) for x in xs), tuple(xs), a.unit))
+        for a in axes if head.mode == "grid" else ():
+            if len(set(map(str, a.coords))) != len(a.coords):
+                raise InputError(f"{where}: axis {a.path}", list(a.values), "values must be distinct")
         if head.mode == "grid":
             positions = itertools.product(*(range(len(a.values)) for a in axes))
             for i, pos in enumerate(positions):

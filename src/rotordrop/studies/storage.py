@@ -174,7 +174,7 @@ class StudyStore:
     """The output directory of one study."""
 
     def __init__(self, out_dir, study: Study):
-        self.dir = Path(out_dir)
+        self.dir = Path(out_dir).absolute()  # absolute: workers elsewhere write case files here
         self.study = study
         self.cases_path = self.dir / CASES_FILE
         self.dataset_path = self.dir / DATASET_FILE

@@ -1,6 +1,6 @@
 """Wall time of a drop: the compiled model against the same model uncompiled under scipy RK45.
 
-    python benchmarks/bench_drop.py                 # table on stdout (~3 min on 2 cores)
+    python benchmarks/bench_drop.py                 # table on stdout (~2.5 min on 2 cores)
     python benchmarks/bench_drop.py --json out.json # also write the figures
 
 Compiled: `simulate(preset)` for the full preset drop (0.5 s), JIT cache warm (one untimed run
@@ -9,8 +9,9 @@ summary) and the integration alone.
 
 Baseline (docs/solver.md): the SAME scenario with `solver.method = "RK45"` (scipy solve_ivp)
 and the kernel run as plain Python (NUMBA_DISABLE_JIT=1 set in a fresh subprocess before
-rotordrop is imported), on a short horizon `--baseline-duration` (default 0.04 s, which covers
-the first impacts and ~35 ms of rubbing and takes ~40 s here). Its wall time per simulated
+rotordrop is imported), on a short horizon `--baseline-duration` (default 0.04 s for Pang2023,
+which covers the first impacts and ~35 ms of rubbing and takes ~45 s here; 0.3 s for the centric
+preset, whose first 0.3 s cost ~10x less per simulated second). Its wall time per simulated
 second is compared with the compiled run's wall time per simulated second (the headline
 ratio); the compiled dopri5 run on the same short horizon is also given (like-for-like ratio),
 because the cost per simulated second is not uniform over a drop.
@@ -31,6 +32,9 @@ import sys
 import time
 
 PRESETS = ("Pang2023", "Pang2023-centric")
+# baseline horizon per preset, each ~30-60 s uncompiled on a 2-core x86 box: the eccentric drop
+# rubs from ~5 ms on and is dense from the start; the centric one stays cheap for longer
+BASELINE_DURATION = {"Pang2023": 0.04, "Pang2023-centric": 0.3}
 TARGETS = (("issue 2", 5.0, 50.0), ("later issue", 0.5, 300.0))
 
 
@@ -105,8 +109,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--json", metavar="PATH", help="write the figures as JSON")
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--baseline-duration", type=float, default=0.04,
-                    help="simulated seconds of the uncompiled RK45 baseline (default 0.04)")
+    ap.add_argument("--baseline-duration", type=float, default=None,
+                    help="simulated seconds of the uncompiled RK45 baseline, all presets "
+                         "(default: 0.04 s eccentric, 0.3 s centric)")
     ap.add_argument("--presets", nargs="+", default=list(PRESETS))
     ap.add_argument("--baseline-worker", nargs=2, metavar=("PRESET", "DURATION"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
@@ -118,12 +123,13 @@ def main(argv=None) -> int:
 
     results = []
     for preset in args.presets:
+        bdur = args.baseline_duration or BASELINE_DURATION.get(preset, 0.04)
         print(f"[{preset}] compiled, full drop (warm + {args.repeats} timed) ...", file=sys.stderr, flush=True)
         full = time_compiled(preset, args.repeats)
-        print(f"[{preset}] compiled dopri5, {args.baseline_duration} s horizon ...", file=sys.stderr, flush=True)
-        short = time_compiled(preset, args.repeats, args.baseline_duration, warm=False)
-        print(f"[{preset}] uncompiled RK45 baseline, {args.baseline_duration} s horizon ...", file=sys.stderr, flush=True)
-        base = run_baseline(preset, args.baseline_duration)
+        print(f"[{preset}] compiled dopri5, {bdur} s horizon ...", file=sys.stderr, flush=True)
+        short = time_compiled(preset, args.repeats, bdur, warm=False)
+        print(f"[{preset}] uncompiled RK45 baseline, {bdur} s horizon ...", file=sys.stderr, flush=True)
+        base = run_baseline(preset, bdur)
         base_per_s = base["wall_s"] / base["duration_s"]
         full_per_s = full["wall_s"] / full["simulated_s"]
         short_per_s = short["wall_s"] / short["simulated_s"]
@@ -170,7 +176,7 @@ def main(argv=None) -> int:
         with open(args.json, "w") as fh:
             json.dump({"machine": {"cpu": platform.processor() or platform.machine(), "cpus": os.cpu_count(),
                                    "python": platform.python_version()},
-                       "baseline_duration_s": args.baseline_duration, "repeats": args.repeats,
+                       "repeats": args.repeats,
                        "results": results}, fh, indent=2)
             fh.write("\n")
         print(f"\nwrote {args.json}")

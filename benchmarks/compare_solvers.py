@@ -10,7 +10,7 @@ atol 1e-12, on the same horizon, of: peak axial force, peak radial force (upper)
 the end, ring speed at the end (upper and lower) and rotor_z at the end.
 
 Every candidate runs in its own subprocess (JIT cache warmed there with a 0.1 ms drop first,
-untimed). One that runs longer than --timeout (180 s) is killed and rerun on half the horizon
+untimed; median of --repeats = 3 timed runs). One that runs longer than --timeout (180 s, all repeats) is killed and rerun on half the horizon
 (against a reference on that horizon); the table says so.
 """
 
@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import time
@@ -45,7 +46,7 @@ QUANTITIES = (
 )
 
 
-def _worker(method: str, rtol: float | None, atol: float | None, duration: float) -> None:
+def _worker(method: str, rtol: float | None, atol: float | None, duration: float, repeats: int) -> None:
     import warnings
 
     from rotordrop.simulate import simulate
@@ -58,23 +59,27 @@ def _worker(method: str, rtol: float | None, atol: float | None, duration: float
     simulate(PRESET, overrides={"drop.duration": 1e-4})  # warm the JIT cache, untimed
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
-        t0 = time.perf_counter()
-        r = simulate(PRESET, overrides=ov)
-        wall = time.perf_counter() - t0
+        walls, integ = [], []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            r = simulate(PRESET, overrides=ov)
+            walls.append(time.perf_counter() - t0)
+            integ.append(float(r.dataset.attrs["wall_time_s"]))
     s, a = r.summary, r.dataset.attrs
     values = {k: s.get(k) for _, k in QUANTITIES if k in s}
     values["rotor_z_end_m"] = float(r.dataset["rotor_z"].values[-1])
     print(json.dumps({
         "method": method, "rtol": float(r.model.scenario.solver.rtol), "atol": float(r.model.scenario.solver.atol),
         "duration_s": duration, "t_end_s": float(r.dataset.time.values[-1]),
-        "wall_s": wall, "integration_wall_s": float(a["wall_time_s"]),
+        "wall_s": statistics.median(walls), "integration_wall_s": statistics.median(integ), "wall_runs_s": walls,
         "steps": int(a["solver_steps"]), "nfev": int(a["solver_nfev"]), "rejected": int(a["solver_rejected"]),
         "status": int(a["solver_status"]), "warnings": len(w), "values": values,
     }))
 
 
-def run_one(method, rtol, atol, duration, timeout):
-    cmd = [sys.executable, os.path.abspath(__file__), "--worker", method, repr(rtol), repr(atol), repr(duration)]
+def run_one(method, rtol, atol, duration, timeout, repeats=1):
+    cmd = [sys.executable, os.path.abspath(__file__), "--worker", method, repr(rtol), repr(atol), repr(duration),
+           str(repeats)]
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_DISABLE_JIT"}
     try:
         p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
@@ -112,14 +117,15 @@ def main(argv=None) -> int:
     ap.add_argument("--duration", type=float, default=0.03, help="simulated seconds (default 0.03)")
     ap.add_argument("--timeout", type=float, default=180.0, help="seconds before a candidate's horizon is cut")
     ap.add_argument("--json", metavar="PATH")
-    ap.add_argument("--worker", nargs=4, help=argparse.SUPPRESS)
+    ap.add_argument("--repeats", type=int, default=3, help="timed runs per candidate (median reported)")
+    ap.add_argument("--worker", nargs=5, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
-        m, rt, at, d = args.worker
+        m, rt, at, d, n = args.worker
         def opt(x):
             return None if x == "None" else float(x)
 
-        _worker(m, opt(rt), opt(at), float(d))
+        _worker(m, opt(rt), opt(at), float(d), int(n))
         return 0
 
     refs = {}
@@ -136,7 +142,7 @@ def main(argv=None) -> int:
         duration, cut = args.duration, False
         while True:
             print(f"{label}, {duration:g} s ...", file=sys.stderr, flush=True)
-            r = run_one(method, rtol, atol, duration, args.timeout)
+            r = run_one(method, rtol, atol, duration, args.timeout, args.repeats)
             if r is not None or duration < args.duration / 8:
                 break
             duration, cut = duration / 2, True
@@ -169,7 +175,7 @@ def main(argv=None) -> int:
     v = ref["values"]
     print("reference values: " + ", ".join(
         f"{c} = {v[k]:.6g}" for c, k in QUANTITIES) + "  (N, N, rad/s, rad/s, rad/s, m)")
-    print("wall = end-to-end simulate() in a fresh process with a warm JIT cache; integr = integration alone; "
+    print(f"wall = end-to-end simulate(), median of {args.repeats}, in a fresh process with a warm JIT cache; integr = integration alone; "
           "scipy methods do not report steps")
     if any(r.get("cut") for r in results):
         print("(cut): the method ran over the timeout on the full horizon; rerun on the horizon shown, "

@@ -50,18 +50,28 @@ def ball_set_load(dx, dy, dz, vx, vy, vz, psi_c, psi_dot, Z, A, alpha0, K_n, c_b
     sin0 = math.sin(alpha0)
     cos0 = math.cos(alpha0)
     step = 2.0 * math.pi / Z
-    for row in range(n_rows):
-        s = -1.0 if row == 0 else 1.0
-        rx = 0.0
-        ry = 0.0
-        rz = 0.0
-        for j in range(Z):
-            psi = psi_c + step * j
-            cp = math.cos(psi)
-            sp = math.sin(psi)
-            d_r = dx * cp + dy * sp
-            d_r_dot = vx * cp + vy * sp
-            d_r_psi = -dx * sp + dy * cp  # ∂δ_r/∂ψ
+    # ball azimuths by rotation (two trig calls per bearing, not per ball)
+    c_step = math.cos(step)
+    s_step = math.sin(step)
+    cp = math.cos(psi_c)
+    sp = math.sin(psi_c)
+    # row resultants (row 0, row 1)
+    rx0 = 0.0
+    ry0 = 0.0
+    rz0 = 0.0
+    rx1 = 0.0
+    ry1 = 0.0
+    rz1 = 0.0
+    for j in range(Z):
+        if j > 0:
+            c_new = cp * c_step - sp * s_step
+            sp = sp * c_step + cp * s_step
+            cp = c_new
+        d_r = dx * cp + dy * sp
+        d_r_dot = vx * cp + vy * sp
+        d_r_psi = -dx * sp + dy * cp  # ∂δ_r/∂ψ
+        for row in range(n_rows):
+            s = -1.0 if row == 0 else 1.0
             if angular != 0:
                 a_ax = s * dz + preload
                 A1 = A * sin0 + a_ax
@@ -100,15 +110,20 @@ def ball_set_load(dx, dy, dz, vx, vy, vz, psi_c, psi_dot, Z, A, alpha0, K_n, c_b
             qx = -Q * cos_a * cp
             qy = -Q * cos_a * sp
             qz = -Q * s * sin_a
-            rx += qx
-            ry += qy
-            rz += qz
+            if row == 0:
+                rx0 += qx
+                ry0 += qy
+                rz0 += qz
+            else:
+                rx1 += qx
+                ry1 += qy
+                rz1 += qz
             if Q > q_max:
                 q_max = Q
             if store:
                 q_out[row * Z + j] = Q
-        fx += rx
-        fy += ry
-        fz += rz
-        P_rows += math.sqrt(rx * rx + ry * ry + rz * rz)
+    fx = rx0 + rx1
+    fy = ry0 + ry1
+    fz = rz0 + rz1
+    P_rows = math.sqrt(rx0 * rx0 + ry0 * ry0 + rz0 * rz0) + math.sqrt(rx1 * rx1 + ry1 * ry1 + rz1 * rz1)
     return fx, fy, fz, V, P_damp, P_kin, P_rows, q_max

@@ -57,11 +57,11 @@ def synchronous_response(m, jp, jt, omega, e_u, phi_u, chi, phi_chi, planes):
     a[1, 1] = -jt * w2 + jp * w2  # Jt Θ̈ − i Jp Ω Θ̇ with Θ̇ = iΩΘ
     for h, k, c in planes:
         z = k + 1j * omega * c
-        # force at the plane −z (X − i h Θ); its moment i h F
+        # force at the plane F = −z (X − i h Θ); its moment i h F = −i h z X − h² z Θ
         a[0, 0] += z
         a[0, 1] += -1j * h * z
-        a[1, 0] += -1j * h * z
-        a[1, 1] += -h * h * z
+        a[1, 0] += 1j * h * z
+        a[1, 1] += h * h * z
     x_hat, th_hat = np.linalg.solve(a, rhs)
     return complex(x_hat), complex(th_hat)
 

@@ -220,8 +220,9 @@ def _lower_default() -> TouchdownBearing:
 
 
 class Solver(_Model):
-    method: Literal["dopri5", "LSODA", "BDF", "Radau", "RK45"] = Field(
-        "dopri5", description="dopri5: compiled Dormand–Prince loop; others: scipy solve_ivp with the compiled RHS")
+    method: Literal["rosw", "dopri5", "LSODA", "BDF", "Radau", "RK45"] = Field(
+        "dopri5", description="rosw: compiled Rosenbrock-W (ring velocities implicit); dopri5: compiled "
+        "Dormand–Prince; others: scipy solve_ivp with the compiled RHS")
     rtol: Annotated[float, Positive] = 1.0e-6
     atol: Annotated[float, Positive] = Field(1.0e-9, description="absolute tolerance on positions (m); rates scaled")
     max_step: Annotated[Time, Positive] = 1.0e-4

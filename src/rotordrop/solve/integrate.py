@@ -16,6 +16,7 @@ from scipy.integrate import solve_ivp
 
 from . import layout as L
 from .dopri import STATUS_MAX_STEPS, STATUS_NONFINITE, STATUS_OK, STATUS_STEP_COLLAPSE, dopri_chunk
+from .rosw import rosw_chunk
 from .kernel import EMPTY, evaluate, rhs
 from .model import Model
 
@@ -61,15 +62,19 @@ def integrate(model: Model, progress=None, duration: float | None = None) -> Int
     duration = model.scenario.drop.duration if duration is None else duration
     t_out = output_times(duration, sol.output_rate)
     start = time.perf_counter()
-    if sol.method == "dopri5":
-        res = _integrate_dopri(model, t_out, progress)
+    if sol.method in COMPILED:
+        res = _integrate_compiled(model, t_out, progress, sol.method)
     else:
         res = _integrate_scipy(model, t_out, sol.method)
     res.wall_time = time.perf_counter() - start
     return res
 
 
-def _integrate_dopri(model: Model, t_out: np.ndarray, progress) -> Integration:
+COMPILED = {"dopri5": dopri_chunk, "rosw": rosw_chunk}
+
+
+def _integrate_compiled(model: Model, t_out: np.ndarray, progress, method: str) -> Integration:
+    step_chunk = COMPILED[method]
     sol = model.scenario.solver
     p = model.p
     y = model.y0.copy()
@@ -85,7 +90,7 @@ def _integrate_dopri(model: Model, t_out: np.ndarray, progress) -> Integration:
     status = STATUS_OK
     while t_end_all - t > 1e-13 * max(1.0, t):
         t_end = min(t + sol.chunk, t_end_all)
-        t, h, i_out, status = dopri_chunk(t, y, h, t_end, p, sol.rtol, model.atol, sol.max_step, k1,
+        t, h, i_out, status = step_chunk(t, y, h, t_end, p, sol.rtol, model.atol, sol.max_step, k1,
                                           t_out, y_out, i_out, stats,
                                           sol.max_steps - int(stats[1] + stats[2]), L.N_CONTROLLED)
         if status != STATUS_OK:
@@ -98,7 +103,7 @@ def _integrate_dopri(model: Model, t_out: np.ndarray, progress) -> Integration:
         if stop_speed > 0 and abs(y[L.OMEGA]) < stop_speed:
             break
     n = i_out
-    return Integration(t_out[:n], y_out[:n], "dopri5", status, MESSAGES[status] + f" (t = {t:.6g} s)",
+    return Integration(t_out[:n], y_out[:n], method, status, MESSAGES[status] + f" (t = {t:.6g} s)",
                        int(stats[0]) + 1, int(stats[1]), int(stats[2]))
 
 

@@ -175,13 +175,23 @@ def evaluate(t, y, p, dy, obs):
             pcy = yy - hp * thx - ybb
             a0 = o + B_AC
             g0 = o + B_AF
+            c_step = math.cos(TWO_PI / nseg)
+            s_step = math.sin(TWO_PI / nseg)
+            tilt = math.sqrt(thx * thx + thy * thy)
             for i_ring in range(int(p[o + B_NRING])):
                 rk = p[o + B_RR + i_ring]
                 w = p[o + B_RW + i_ring]
+                # no segment of this ring can touch: skip the loop (not when observing, so
+                # the reported gap is the segments' own)
+                if not want and zb - z - da + rk * tilt <= 0.0:
+                    continue
+                cs = 1.0
+                sn_ = 0.0
                 for k in range(nseg):
-                    psi = TWO_PI * k / nseg
-                    cs = math.cos(psi)
-                    sn_ = math.sin(psi)
+                    if k > 0:  # segment azimuths by rotation, not trig
+                        c_new = cs * c_step - sn_ * s_step
+                        sn_ = sn_ * c_step + cs * s_step
+                        cs = c_new
                     delta = zb - (z - thy * rk * cs + thx * rk * sn_) - da
                     if delta > pen_ax:
                         pen_ax = delta

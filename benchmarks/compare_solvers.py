@@ -160,7 +160,7 @@ def main(argv=None) -> int:
     rows = []
     for r in results:
         if "error" in r:
-            rows.append([r["label"], "", f"{r['horizon_s']:g}", "failed: " + r["error"]] + [""] * (len(headers) - 4))
+            rows.append([r["label"], "", f"{r['horizon_s']:g}", "failed*"] + [""] * (len(headers) - 4))
             continue
         rows.append([r["label"], f"{r['rtol']:g}", f"{r['horizon_s']:g}" + (" (cut)" if r["cut"] else ""),
                      f"{r['wall_s']:.2f}", f"{r['integration_wall_s']:.2f}",
@@ -177,6 +177,9 @@ def main(argv=None) -> int:
         f"{c} = {v[k]:.6g}" for c, k in QUANTITIES) + "  (N, N, rad/s, rad/s, rad/s, m)")
     print(f"wall = end-to-end simulate(), median of {args.repeats}, in a fresh process with a warm JIT cache; integr = integration alone; "
           "scipy methods do not report steps")
+    for r in results:
+        if "error" in r:
+            print(f"* {r['label']} failed: {r['error']}")
     if any(r.get("cut") for r in results):
         print("(cut): the method ran over the timeout on the full horizon; rerun on the horizon shown, "
               "errors against a reference on that horizon")

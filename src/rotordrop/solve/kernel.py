@@ -75,6 +75,12 @@ def evaluate(t, y, p, dy, obs):
         jb = p[o + B_JB]
         has_axial = p[o + B_AXIAL] > 0.5
         support = int(p[o + B_SUPPORT])
+        # frozen degrees of freedom read as zero whatever the state holds (a solver's
+        # finite-difference probe may perturb them)
+        if support == SUPPORT_RIGID:
+            xb = ybb = zb = vxb = vyb = vzb = 0.0
+        elif not has_axial:
+            zb = vzb = 0.0
 
         # forces of the rotor contacts on the ring, and the ring's spin torque
         fbx = 0.0
@@ -240,6 +246,8 @@ def evaluate(t, y, p, dy, obs):
         # ---- inner ring on its support (PHYSICS.md §7, §8) ---------------------------------
         xh, yh, zh = y[s + XH], y[s + YH], y[s + ZH]
         vxh, vyh, vzh = y[s + VXH], y[s + VYH], y[s + VZH]
+        if p[o + B_HFIXED] > 0.5 or support == SUPPORT_RIGID:
+            xh = yh = zh = vxh = vyh = vzh = 0.0
         dxr = xb + p[o + B_RESTX] - xh
         dyr = ybb + p[o + B_RESTY] - yh
         dzr = zb + p[o + B_RESTZ] - zh

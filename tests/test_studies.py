@@ -298,3 +298,12 @@ def test_tiny_real_study_same_numbers_serial_and_processes(tmp_path):
     assert np.all(ds["peak_axial_force_N"].values > 0)
     with xr.open_dataset(a / "cases" / "00001" / "results.nc", engine="h5netcdf") as res:
         assert "axial_force" in res and res.attrs.get("scenario_toml")
+
+
+def test_comparison_of_an_empty_directory_has_every_row_and_no_numbers(tmp_path):
+    from rotordrop.studies.compare import write_comparison
+
+    cmp = write_comparison(tmp_path)
+    assert len(cmp["numbers"]) > 20 and all(r["ours"] is None for r in cmp["numbers"])
+    assert all(t["holds"] is None for t in cmp["trends"])
+    assert (tmp_path / "comparison.md").exists()

@@ -160,3 +160,18 @@ def test_scipy_backend_agrees_with_compiled_loop():
     b = simulate(load_scenario("Pang2023", {**over, "solver.method": "LSODA"}))
     assert b.summary["peak_axial_force_N"] == pytest.approx(a.summary["peak_axial_force_N"], rel=1e-3)
     assert float(b.dataset.rotor_z[-1]) == pytest.approx(float(a.dataset.rotor_z[-1]), rel=1e-3)
+
+
+def test_rosenbrock_w_backend_agrees_with_dormand_prince():
+    """The compiled Rosenbrock-W loop (ring velocities implicit) against the DP5 loop over an
+    impact, bore contacts and the start of the ring spin-up."""
+    from rotordrop.scenario import load_scenario
+
+    over = {"drop.duration": 0.02}
+    a = simulate(load_scenario("Pang2023", over))
+    b = simulate(load_scenario("Pang2023", {**over, "solver.method": "rosw", "solver.rtol": 1e-7}))
+    for key in ("peak_axial_force_N", "peak_radial_force_upper_N", "peak_radial_force_lower_N"):
+        assert b.summary[key] == pytest.approx(a.summary[key], rel=2e-3)
+    for b_ in (0, 1):
+        assert float(b.dataset.ring_speed[-1, b_]) == pytest.approx(float(a.dataset.ring_speed[-1, b_]), rel=2e-3)
+    assert b.summary["energy_residual_relative"] < 1e-3

@@ -112,6 +112,18 @@ def _ratio(ours, seed):
     return ours / seed
 
 
+def _div(a, b):
+    """a / b, or None where either is missing or b is 0."""
+    if a is None or b is None or not np.isfinite(b) or b == 0:
+        return None
+    return float(a) / float(b)
+
+
+def _pct(a, b) -> str:
+    r = _div(a, b)
+    return "" if r is None else f" ({100 * (r - 1):+.0f} %)"
+
+
 def _rising(y):
     return bool(np.all(np.diff(y) > 0))
 
@@ -175,7 +187,7 @@ def build_comparison(out_dir) -> dict:
     num("t2_radial_angle_increase", "max increase of the peak radial force with eccentric angle", "Table 2", 3854.0,
         _angle_increase(t2, Fr), "N", "table2: as above")
     x, y = _series(t2, Fa, 0.0)
-    gain = None if y is None else float(y[-1] / y[0] - 1.0)
+    gain = None if y is None or _div(y[-1], y[0]) is None else _div(y[-1], y[0]) - 1.0
     mass_gain = None if x is None else float(x[-1] / x[0] - 1.0)
     num("t2_axial_gain", "relative rise of the peak axial force, lightest to heaviest rotor",
         "Table 2, non-eccentric", 0.75, gain, "1", "table2, ecc 0°",
@@ -195,7 +207,7 @@ def build_comparison(out_dir) -> dict:
     _, r0 = _series(t3, Fr, 0.0)
     _, r5 = _series(t3, Fr, ECC)
     num("t3_radial_ratio", "eccentric / non-eccentric peak radial force (mean over speeds)", "Table 3", 2.1,
-        None if r0 is None or r5 is None or len(r0) != len(r5) else float(np.mean(r5) / np.mean(r0)), "1",
+        None if r0 is None or r5 is None or len(r0) != len(r5) else _div(np.mean(r5), np.mean(r0)), "1",
         "table3", "seed: ≈ 110 % above")
     num("t3_orbit_major_5000", "orbit ellipse major axis at 5000 r/min", "Table 3, eccentric 0.05°", 0.214,
         _value(t3, P + "orbit_major_m", drop__speed=5000.0, eccentric__angle=ECC) and
@@ -259,8 +271,8 @@ def build_comparison(out_dir) -> dict:
                   f"{table.title()}: peak radial force rises with {word} ({tag})", s,
                   None if y is None else _rising(y), "radial_rises")
     x, y = _series(t2, Fa, 0.0)
-    if y is not None:
-        g, mg = y[-1] / y[0] - 1, x[-1] / x[0] - 1
+    if y is not None and _div(y[-1], y[0]) is not None:
+        g, mg = _div(y[-1], y[0]) - 1, x[-1] / x[0] - 1
         trend("table2_axial_sublinear", "Table 2: the axial force rises less than in proportion to the mass (+150 % mass → +75 %)",
               f"+{100 * mg:.0f} % mass → {100 * g:+.0f} % force", bool(0 < g < mg), "mass_sublinear")
     for angle, tag in ((0.0, "non-eccentric"), (ECC, "eccentric")):
@@ -286,9 +298,9 @@ def build_comparison(out_dir) -> dict:
                   f"{table.title()}: the peak {what} force increases with the eccentric angle",
                   None if inc is None else f"max increase over 0° {inc:.4g} N", None if inc is None else inc > 0, "angle_rises")
     _, y, s = along(t3, Fa, 0.0, "non-eccentric peak axial vs speed")
-    spread = None if y is None else float(np.ptp(y) / np.mean(y))
+    spread = None if y is None else _div(np.ptp(y), np.mean(y))
     trend("table3_axial_flat_nonecc", "Table 3: the non-eccentric peak axial force is nearly independent of speed (within 10 %)",
-          None if y is None else f"{s} (spread {100 * spread:.1f} %)", None if y is None else spread < 0.10, "speed_flat_nonecc")
+          None if spread is None else f"{s} (spread {100 * spread:.1f} %)", None if spread is None else spread < 0.10, "speed_flat_nonecc")
     lo = _value(t3, Fa, drop__speed=5000.0, eccentric__angle=ECC)
     hi = _value(t3, Fa, drop__speed=25000.0, eccentric__angle=ECC)
     trend("table3_axial_ecc_rises", "Table 3: the eccentric peak axial force rises from 5000 to 25000 r/min (1918 → 2187 N)",
@@ -309,11 +321,11 @@ def build_comparison(out_dir) -> dict:
           bool((y5[-1] - y5[0]) > (y0[-1] - y0[0])) if ok else None, "radial_rises")
     f0, f5 = b(Fa, 0.0), b(Fa, ECC)
     trend("base_axial_ecc_above", "Base case: the eccentric first impact is higher (+14 %)",
-          None if f0 is None or f5 is None else f"{f5:.4g} vs {f0:.4g} N ({100 * (f5 / f0 - 1):+.0f} %)",
+          None if f0 is None or f5 is None else f"{f5:.4g} vs {f0:.4g} N{_pct(f5, f0)}",
           None if f0 is None or f5 is None else f5 > f0, "ecc_above_nonecc")
     g0, g5 = b(Fr, 0.0), b(Fr, ECC)
     trend("base_radial_ecc_above", "Base case: the eccentric peak radial force is higher (+130 %)",
-          None if g0 is None or g5 is None else f"{g5:.4g} vs {g0:.4g} N ({100 * (g5 / g0 - 1):+.0f} %)",
+          None if g0 is None or g5 is None else f"{g5:.4g} vs {g0:.4g} N{_pct(g5, g0)}",
           None if g0 is None or g5 is None else g5 > g0, "ecc_above_nonecc")
     s0, m5 = b(P + "settled_axial_force_N", 0.0), b(P + "mean_axial_force_late_N", ECC)
     trend("base_nonecc_settles", "Base case: the non-eccentric axial force settles to the rotor weight (≈ 450 N)",

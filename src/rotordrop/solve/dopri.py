@@ -12,6 +12,8 @@ import numba
 import numpy as np
 
 from .kernel import evaluate
+from .stepping import (STATUS_MAX_STEPS, STATUS_NONFINITE, STATUS_OK, STATUS_STEP_COLLAPSE,  # noqa: F401
+                       clip_step, error_norm, fill_remaining, new_step_factor)
 
 # Dormand–Prince tableau (Hairer, Nørsett & Wanner; scipy.integrate RK45)
 C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
@@ -31,11 +33,6 @@ P_DENSE = np.array([
     [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
     [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
 ])
-
-STATUS_OK = 0
-STATUS_STEP_COLLAPSE = 1
-STATUS_NONFINITE = 2
-STATUS_MAX_STEPS = 3
 
 # stats: 0 nfev, 1 accepted steps, 2 rejected steps
 
@@ -57,19 +54,15 @@ def dopri_chunk(t, y, h, t_end, p, rtol, atol, h_max, k1, t_out, y_out, i_out, s
     k7 = np.empty(n)
     yt = np.empty(n)
     y_new = np.empty(n)
+    err_vec = np.empty(n)
     n_out = t_out.shape[0]
     none = np.zeros(0)
     steps = 0
     while t_end - t > 1e-13 * max(1.0, abs(t)):
         if steps >= max_steps:
             return t, h, i_out, STATUS_MAX_STEPS
-        if h > h_max:
-            h = h_max
-        last = False
-        if t + h >= t_end:
-            h = t_end - t
-            last = True
-        if h < 1e-14 * max(1.0, abs(t)):
+        h, last, collapsed = clip_step(t, h, t_end, h_max)
+        if collapsed:
             return t, h, i_out, STATUS_STEP_COLLAPSE
         for i in range(n):
             yt[i] = y[i] + h * A21 * k1[i]
@@ -91,22 +84,14 @@ def dopri_chunk(t, y, h, t_end, p, rtol, atol, h_max, k1, t_out, y_out, i_out, s
         evaluate(t + h, y_new, p, k7, none)
         stats[0] += 6
         steps += 1
-        err = 0.0
-        finite = True
         for i in range(n_ctrl):
-            yi = y_new[i]
-            if not math.isfinite(yi):
-                finite = False
-                break
-            sc = atol[i] + rtol * max(abs(y[i]), abs(yi))
-            e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]) / sc
-            err += e * e
-        if not finite:
+            err_vec[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
+        err = error_norm(y, y_new, err_vec, atol, rtol, n_ctrl)
+        if not math.isfinite(err):
             # a non-finite trial state: shrink hard; give up when the step collapses
             h *= 0.1
             stats[2] += 1
             continue
-        err = math.sqrt(err / n_ctrl)
         if err <= 1.0:
             t_new = t_end if last else t + h
             # dense output for the samples in (t, t_new]
@@ -131,14 +116,7 @@ def dopri_chunk(t, y, h, t_end, p, rtol, atol, h_max, k1, t_out, y_out, i_out, s
                 y[i] = y_new[i]
                 k1[i] = k7[i]
             stats[1] += 1
-            fac = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** -0.2)
-            h *= fac
         else:
             stats[2] += 1
-            h *= max(0.2, 0.9 * err ** -0.2)
-    # close a rounding-sized remainder without a step
-    while i_out < n_out and t_out[i_out] <= t_end:
-        for i in range(n):
-            y_out[i_out, i] = y[i]
-        i_out += 1
-    return t_end, h, i_out, STATUS_OK
+        h *= new_step_factor(err, 4)
+    return t_end, h, fill_remaining(t_out, y_out, i_out, t_end, y), STATUS_OK

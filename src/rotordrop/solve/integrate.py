@@ -15,8 +15,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import layout as L
-from .dopri import STATUS_MAX_STEPS, STATUS_NONFINITE, STATUS_OK, STATUS_STEP_COLLAPSE, dopri_chunk
+from .dopri import dopri_chunk
 from .rosw import rosw_chunk
+from .stepping import STATUS_MAX_STEPS, STATUS_NONFINITE, STATUS_OK, STATUS_STEP_COLLAPSE
 from .kernel import EMPTY, evaluate, rhs
 from .model import Model
 

@@ -4,9 +4,11 @@ Why: measured Jacobians of drops in rubbing contact have their large eigenvalues
 −9e6 s⁻¹) in the inner rings' velocity states (ẋ_b, ẏ_b, ż_b, ω_b): the friction law's steep
 stiction slope and the contact damping acting on a ring of 0.02–0.2 kg. Every other mode is
 slower than ~6e4 s⁻¹. A W-method keeps its order for *any* matrix W, so this one uses the
-exact finite-difference Jacobian of the ring-velocity block (4 × 4 per bearing, both bearings
-from the same 4 extra evaluations, since the rings do not act on each other directly) and
-zero elsewhere: implicit where it must be, explicit where it can be.
+exact finite-difference Jacobian of each inner ring's block (positions, velocities and spin:
+7 × 7 per bearing, both bearings from the same 7 extra evaluations, since the rings do not act
+on each other directly) and zero elsewhere: implicit where it must be, explicit where it can
+be. (Velocities alone gave the same step count: past the friction modes the step is set by
+accuracy, not stability.)
 
 ROS34PW2 (Rang & Angermann 2005): 4 stages, order 3, embedded order 2, L-stable, stiffly
 accurate; here in the transformed form of Hairer & Wanner (no Jacobian–vector products):
@@ -20,8 +22,9 @@ import math
 import numba
 import numpy as np
 
-from .dopri import STATUS_MAX_STEPS, STATUS_OK, STATUS_STEP_COLLAPSE
 from .kernel import evaluate
+from .stepping import (STATUS_MAX_STEPS, STATUS_OK, STATUS_STEP_COLLAPSE, clip_step, error_norm,
+                       fill_remaining, new_step_factor)
 from .layout import N_BEARINGS, NSB, S0, VXB, VYB, VZB, WB, XB, YB, ZB
 
 GAMMA = 0.43586652150845900
@@ -148,13 +151,8 @@ def rosw_chunk(t, y, h, t_end, p, rtol, atol, h_max, f0, t_out, y_out, i_out, st
                         jac[b, r, k] = (ft[i] - f0[i]) / dk[b]
             stats[0] += NS
             need_jac = False
-        if h > h_max:
-            h = h_max
-        last = False
-        if t + h >= t_end:
-            h = t_end - t
-            last = True
-        if h < 1e-14 * max(1.0, abs(t)):
+        h, last, collapsed = clip_step(t, h, t_end, h_max)
+        if collapsed:
             return t, h, i_out, STATUS_STEP_COLLAPSE
         hg = h * GAMMA
         for b in range(N_BEARINGS):
@@ -188,23 +186,14 @@ def rosw_chunk(t, y, h, t_end, p, rtol, atol, h_max, f0, t_out, y_out, i_out, st
         _solve_stage(rh, u4, hg, lu, piv)
         stats[0] += 3
         steps += 1
-        err = 0.0
-        finite = True
         for i in range(n):
             y_new[i] = y[i] + M1 * u1[i] + M2 * u2[i] + M3 * u3[i] + M4 * u4[i]
-        for i in range(n_ctrl):
-            yi = y_new[i]
-            if not math.isfinite(yi):
-                finite = False
-                break
-            sc = atol[i] + rtol * max(abs(y[i]), abs(yi))
-            e = (E1 * u1[i] + E2 * u2[i] + E3 * u3[i] + E4 * u4[i]) / sc
-            err += e * e
-        if not finite:
+            rh[i] = E1 * u1[i] + E2 * u2[i] + E3 * u3[i] + E4 * u4[i]
+        err = error_norm(y, y_new, rh, atol, rtol, n_ctrl)
+        if not math.isfinite(err):
             h *= 0.1
             stats[2] += 1
             continue
-        err = math.sqrt(err / n_ctrl)
         if err <= 1.0:
             t_new = t_end if last else t + h
             evaluate(t_new, y_new, p, f_new, none)
@@ -225,13 +214,7 @@ def rosw_chunk(t, y, h, t_end, p, rtol, atol, h_max, f0, t_out, y_out, i_out, st
                 f0[i] = f_new[i]
             stats[1] += 1
             need_jac = True
-            fac = 5.0 if err == 0.0 else min(5.0, 0.9 * err ** (-1.0 / 3.0))
-            h *= fac
         else:
             stats[2] += 1
-            h *= max(0.2, 0.9 * err ** (-1.0 / 3.0))
-    while i_out < n_out and t_out[i_out] <= t_end:
-        for i in range(n):
-            y_out[i_out, i] = y[i]
-        i_out += 1
-    return t_end, h, i_out, STATUS_OK
+        h *= new_step_factor(err, 2)
+    return t_end, h, fill_remaining(t_out, y_out, i_out, t_end, y), STATUS_OK

@@ -4,7 +4,8 @@
     python benchmarks/compare_solvers.py --duration 0.05 --json out.json
 
 Candidates (all over the compiled rhs): dopri5 at the preset tolerances (rtol 1e-6, atol 1e-9),
-dopri5 at a looser (1e-5) and a tighter (1e-7) rtol, scipy LSODA, BDF, Radau and, for
+dopri5 at a looser (1e-5) and a tighter (1e-7) rtol, the compiled Rosenbrock-W loop `rosw`
+(ring blocks implicit) at 1e-6 and 1e-7, scipy LSODA, BDF, Radau and, for
 reference, scipy RK45. Errors are relative to a tight reference, dopri5 at rtol 1e-9 /
 atol 1e-12, on the same horizon, of: peak axial force, peak radial force (upper), rotor speed at
 the end, ring speed at the end (upper and lower) and rotor_z at the end.
@@ -30,6 +31,8 @@ CANDIDATES = (
     ("dopri5 (preset)", "dopri5", None, None),
     ("dopri5 rtol 1e-5", "dopri5", 1e-5, None),
     ("dopri5 rtol 1e-7", "dopri5", 1e-7, None),
+    ("rosw (preset)", "rosw", None, None),
+    ("rosw rtol 1e-7", "rosw", 1e-7, None),
     ("LSODA", "LSODA", None, None),
     ("BDF", "BDF", None, None),
     ("Radau", "Radau", None, None),

@@ -1,8 +1,8 @@
 """The seed's numbers and trends (DATA.md §2) beside ours: comparison.json and comparison.md.
 
 Every entry names the study (table), the cases it reads and how the number is formed, so a
-reviewer can check it against study.nc. Physical explanations are filled in only where our
-direction differs from the seed's claim, and are candidates for the lead to review.
+reviewer can check it against study.nc. Physical explanations are given where our direction
+differs from the seed's claim.
 """
 
 from __future__ import annotations
@@ -22,18 +22,20 @@ AXES = {"table2": "rotor.mass", "table3": "drop.speed", "table4": "upper.clearan
 ECC = 0.05  # deg
 MM = 1e3
 
-# why a claimed direction may not hold in this model (used only when it does not hold)
+# why a claimed direction does not hold in this model (shown only where it does not); each is
+# checked against the time histories of the paper study (docs/reproduction.md)
 WHY = {
-    "speed_flat_nonecc": "in this model the spin speed reaches the axial motion only through face friction and the gyroscopic coupling of the tilt; a spread points to that coupling (check the tilt and the ring spin-up of these cases)",
-    "settle_nonecc": "with contact damping and ball-set compliance the rotor may still bounce at the end of the window; a shorter window or a lower-damping contact settles later",
+    "speed_flat_nonecc": "the first impact is the same at every speed (the fall does not feel the spin); the larger peaks are later impacts in the friction-driven forward whirl, which sets in once the upper inner ring reaches the rotor speed (spin-up ≈ 0.07 s at 5000, 0.14 s at 10 000, 0.28 s at 20 000 r/min) and then has the rest of the 0.5 s to grow",
+    "settle_nonecc": "the pad carries exactly the rotor weight (441.3 N) until the forward whirl sets in after the ring spin-up; in the whirl the bore contacts' axial friction adds a downward load on the pad",
     "late_mean_ecc": "impulse balance: over a window in which the rotor's axial velocity starts and ends near zero the time-mean axial contact force equals m g (≈ 441 N at 45 kg), so the seed's 967 N cannot be a plain time mean; it is likely a mean of the peaks",
-    "ecc_above_nonecc": "in the inclined-axis reading the first touch is at one point of the annulus; the contact stiffness there is lower than for a full-face touch, so the first peak can be lower even though later impacts are higher",
-    "mass_sublinear": "the peak force of a Hunt-Crossley impact scales as m^(3/5) v^(6/5) for a rigid stop; the ball-set compliance in series makes it nearer linear in m",
-    "angle_rises": "a larger inclination moves the first touch further out on the face, where the tilt stiffness and the gyroscopic moment share the load; the peak need not rise monotonically with the angle",
-    "clearance_rises": "the impact speed grows as sqrt(2 g Δa); with strong damping in the contact law the peak grows much more slowly and can be masked by the later, eccentric impacts",
-    "radial_rises": "the radial peak is set by the whirl after the drop (friction, ring spin-up), not by the drop height, so it need not follow the axial clearance or the mass",
-    "amplitude_ecc": "the eccentric bounce amplitude depends on how the tilt excites the axial motion; with the gyroscopic stiffening at high speed the tilt oscillation stays small",
-    "housing_speed": "the outer-ring force follows the axial impact, which in this model depends little on the speed; the seed's rig rise is 40 N (3 %) over 5-20 kr/min, small against a single drop's scatter",
+    "ecc_above_nonecc": "released, the inclined whirling axis nutates freely (forward at Jp Ω/Jt) and its tilt grows from ζ to ≈ 6 ζ within half a nutation period, so the pad's low edge lands first (5.5 ms instead of 6.4 ms) on a few segments: a softer contact that turns part of the fall into tilt, hence a lower first peak",
+    "mass_sublinear": "for a Hertz-type contact an impact's peak force grows as m^(3/5) (DATA.md §3) and the weight adds during the compression, so the rise lies between m^(3/5) and m",
+    "angle_rises": "a larger inclination lands the pad more on its edge (see the eccentric first impact), so the first axial peak falls with the angle while the radial peaks, driven by the precessing tilt, rise",
+    "clearance_rises": "with the inclined axis the pad lands on its edge at an instant set by the nutation phase, which moves with the fall time √(2 Δa / g); the edge load depends on that phase more than on the impact speed",
+    "radial_rises": "the radial peaks are not drop impacts: the eccentric ones come from the free precession of the inclined axis into the bores within the first milliseconds (before the pad lands, so Δa does not matter) and from the later whirl, the centric ones from the forward whirl after the ring spin-up; rotor.mass changes the mass only (Jp, Jt fixed), so the tilt-driven impacts do not scale with it",
+    "displacement_ecc": "the low edge of the inclined pad lands first and part of the fall turns into tilt, so the rotor's centre sinks less than in the centric drop",
+    "amplitude_ecc": "the 0.2–0.5 s axial motion of the eccentric cases follows the whirl and the tilt oscillation, whose phase at each impact varies from case to case; with the mass alone changed (inertias fixed) it shows no monotone trend",
+    "housing_speed": "the outer-ring force follows the axial impacts, whose later peaks come from the whirl and vary from case to case; the seed's rig rise is 40 N (3 %) over 5-20 kr/min, small against a single drop's scatter",
     "orbit_ecc": "the orbit grows with the eccentric whirl only if the rotor rubs; if it rolls with the ring the orbit stays at the radial clearance in both cases",
 }
 
@@ -248,7 +250,7 @@ def build_comparison(out_dir) -> dict:
     def trend(id_, claim, ours, holds, why_key=None, seed=""):
         expl = WHY.get(why_key, "") if holds is False else ""
         trends.append(dict(id=id_, claim=claim, seed=seed, ours=ours, holds=holds,
-                           explanation=(expl + " (candidate, to review)") if expl else ""))
+                           explanation=expl))
 
     def fmt(y, unit="N", scale=1.0):
         return ", ".join(f"{v * scale:.4g}" for v in y) + f" {unit}"
@@ -284,7 +286,7 @@ def build_comparison(out_dir) -> dict:
     ok = d0 is not None and d5 is not None and len(d0) == len(d5)
     trend("table2_displacement_ecc_above", "Table 2: max axial displacement larger with eccentricity",
           f"mean {np.mean(d5) * MM:.4g} vs {np.mean(d0) * MM:.4g} mm" if ok else None,
-          bool(np.all(d5 > d0)) if ok else None, "amplitude_ecc")
+          bool(np.all(d5 > d0)) if ok else None, "displacement_ecc")
     trend("table2_amplitude_ecc_above", "Table 2: the 0.2-0.5 s depth amplitude is larger with eccentricity (≈ +350 %)",
           f"{amp5:.4g} vs {amp0:.4g} mm" if amp0 is not None and amp5 is not None else None,
           (amp5 > amp0) if amp0 is not None and amp5 is not None else None, "amplitude_ecc")

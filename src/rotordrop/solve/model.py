@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import root
+from scipy.optimize import brentq, root
 
 from ..bearings.catalogue import BearingData, get_bearing
 from ..errors import InputError
@@ -182,21 +182,33 @@ def _ring_rest_offset(p, b, gvec, where: str) -> np.ndarray:
     if np.allclose(weight, 0.0):
         # unloaded ring: its rest is the centre (a preloaded pair is symmetric too)
         return np.zeros(3)
-    # start from the side gravity pushes towards, past any internal clearance
-    gdir = weight / (np.linalg.norm(weight) + 1e-300)
-    guess = gdir * (0.5 * p[o + L.B_PD] + 1e-6)
+    # along gravity first (a 1-D root: a spring-like support's radial stiffness vanishes at
+    # the centre, which stalls a multi-dimensional solver there), then polish in 3-D
+    gdir = weight / np.linalg.norm(weight)
     idx = [0, 1, 2] if has_axial else [0, 1]
+    scale = max(1.0, np.linalg.norm(weight))
+
+    def along(s_):
+        return float(np.dot(_support_force(p, b, s_ * gdir) + weight, gdir))
+
+    lo, hi = 0.0, 0.5 * p[o + L.B_PD] + 1e-6
+    while along(hi) > 0.0:
+        lo, hi = hi, 2.0 * hi
+        if hi > 1e-2:
+            raise InputError(f"{where}.support", "", "the inner ring's support cannot carry its weight")
+    d = brentq(along, lo, hi, xtol=1e-15) * gdir
 
     def residual(v):
-        d = np.zeros(3)
-        d[idx] = v
-        return (_support_force(p, b, d) + weight)[idx] / max(1.0, np.linalg.norm(weight))
+        dd = np.zeros(3)
+        dd[idx] = v
+        return (_support_force(p, b, dd) + weight)[idx] / scale
 
-    sol = root(residual, guess[idx], method="hybr", options={"xtol": 1e-13})
-    if not sol.success or np.max(np.abs(residual(sol.x))) > 1e-6:
+    if np.max(np.abs(residual(d[idx]))) > 1e-9:
+        sol = root(residual, d[idx], method="hybr", options={"xtol": 1e-13})
+        if sol.success and np.max(np.abs(residual(sol.x))) < np.max(np.abs(residual(d[idx]))):
+            d[idx] = sol.x
+    if np.max(np.abs(residual(d[idx]))) > 1e-6:
         raise InputError(f"{where}.support", "", "could not find the inner ring's rest position on its support")
-    d = np.zeros(3)
-    d[idx] = sol.x
     return d
 
 

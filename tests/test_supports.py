@@ -9,11 +9,13 @@ from rotordrop.scenario import load_scenario
 from rotordrop.simulate import simulate
 
 G = 9.80665
+# the energy audit of each support model is checked with the reference integrator
+REFERENCE = {"solver.method": "dopri5", "solver.atol": 1e-9}
 
 
 @pytest.mark.parametrize("support", ["lumped", "rigid", "balls"])
 def test_every_support_carries_the_weight_at_rest(support, quiet_drop):
-    sc = quiet_drop(**{"drop.duration": 0.2, "upper.support": support, "lower.support": support})
+    sc = quiet_drop(**{"drop.duration": 0.2, "upper.support": support, "lower.support": support, **REFERENCE})
     s = simulate(sc).summary
     assert s["settled_axial_force_N"] == pytest.approx(sc.rotor.mass * G, rel=3e-3)
     # the fixed housing sees the rotor's weight plus the upper inner rings' (positive down)
@@ -30,7 +32,7 @@ def test_softer_support_lowers_the_impact(quiet_drop):
 
 def test_housing_on_springs_passes_the_weight_to_the_foundation(quiet_drop):
     sc = quiet_drop(**{"drop.duration": 0.3, "upper.housing.fixed": False,
-                       "upper.housing.axial_damping": "2e4 N*s/m"})
+                       "upper.housing.axial_damping": "2e4 N*s/m", **REFERENCE})
     r = simulate(sc)
     ds = r.dataset
     late = ds.where(ds.time > 0.25, drop=True)

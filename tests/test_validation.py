@@ -116,13 +116,40 @@ def test_static_unbalance_centered_keeps_com_still():
     assert np.allclose(rr, e_u, rtol=1e-5)
 
 
+REFERENCE = {"solver.method": "dopri5", "solver.atol": 1e-9}
+
+
 def test_energy_audit_closes_on_a_real_drop():
+    """The model conserves energy: with the reference integrator the audit closes to 1e-5 of
+    the energy dissipated over an impact, bore rubbing and the ring spin-up."""
     from rotordrop.scenario import load_scenario
 
-    r = simulate(load_scenario("Pang2023", {"drop.duration": 0.05}))
+    r = simulate(load_scenario("Pang2023", {"drop.duration": 0.05, **REFERENCE}))
     s = r.summary
     assert s["energy_dissipated_J"] > 10.0  # the impact and the spin-up dissipate
     assert s["energy_residual_relative"] < 1e-5
+
+
+def test_fast_tier_matches_the_reference():
+    """The shipped solver settings (rosw, atol 1e-8, stale Jacobians) against the reference
+    over the hard part of the eccentric drop (impact, rubbing, mid spin-up at 0.1 s).
+
+    Measured (docs/solver.md): peak forces within 0.03 %, the rotor speed within 1e-5, the
+    ring speeds during the spin-up within 1.6 % — the stick-slip under the falling Adams
+    friction curve is only resolved on average by the implicit steps (the dopri5 reference
+    itself scatters by 0.5 % with its tolerances there)."""
+    from rotordrop.scenario import load_scenario
+
+    over = {"drop.duration": 0.1}
+    fast = simulate(load_scenario("Pang2023", over)).summary
+    ref = simulate(load_scenario("Pang2023", {**over, **REFERENCE, "solver.rtol": 1e-8})).summary
+    assert fast["solver_method"] == "rosw"
+    for key in ("peak_axial_force_N", "peak_radial_force_upper_N", "peak_radial_force_lower_N",
+                "orbit_max_radius_upper_m", "max_ball_load_upper_N"):
+        assert fast[key] == pytest.approx(ref[key], rel=5e-3), key
+    assert fast["rotor_speed_end_rad_s"] == pytest.approx(ref["rotor_speed_end_rad_s"], rel=1e-4)
+    for key in ("ring_speed_end_upper_rad_s", "ring_speed_end_lower_rad_s"):
+        assert fast[key] == pytest.approx(ref[key], rel=0.025), key
 
 
 def test_compiled_kernel_equals_uncompiled_reference():
@@ -155,8 +182,8 @@ def test_compiled_kernel_equals_uncompiled_reference():
 def test_scipy_backend_agrees_with_compiled_loop():
     from rotordrop.scenario import load_scenario
 
-    over = {"drop.duration": 0.009, "eccentric.angle": 0.0}
-    a = simulate(load_scenario("Pang2023", over))
+    over = {"drop.duration": 0.009, "eccentric.angle": 0.0, "solver.atol": 1e-9}
+    a = simulate(load_scenario("Pang2023", {**over, "solver.method": "dopri5"}))
     b = simulate(load_scenario("Pang2023", {**over, "solver.method": "LSODA"}))
     assert b.summary["peak_axial_force_N"] == pytest.approx(a.summary["peak_axial_force_N"], rel=1e-3)
     assert float(b.dataset.rotor_z[-1]) == pytest.approx(float(a.dataset.rotor_z[-1]), rel=1e-3)
@@ -168,8 +195,9 @@ def test_rosenbrock_w_backend_agrees_with_dormand_prince():
     from rotordrop.scenario import load_scenario
 
     over = {"drop.duration": 0.02}
-    a = simulate(load_scenario("Pang2023", over))
-    b = simulate(load_scenario("Pang2023", {**over, "solver.method": "rosw", "solver.rtol": 1e-7}))
+    a = simulate(load_scenario("Pang2023", {**over, **REFERENCE}))
+    b = simulate(load_scenario("Pang2023", {**over, "solver.method": "rosw", "solver.rtol": 1e-7,
+                                            "solver.atol": 1e-9, "solver.jacobian_reuse": 1}))
     for key in ("peak_axial_force_N", "peak_radial_force_upper_N", "peak_radial_force_lower_N"):
         assert b.summary[key] == pytest.approx(a.summary[key], rel=2e-3)
     for b_ in (0, 1):

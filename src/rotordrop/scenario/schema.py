@@ -221,12 +221,17 @@ def _lower_default() -> TouchdownBearing:
 
 class Solver(_Model):
     method: Literal["rosw", "dopri5", "LSODA", "BDF", "Radau", "RK45"] = Field(
-        "dopri5", description="rosw: compiled Rosenbrock-W (ring velocities implicit); dopri5: compiled "
-        "Dormand–Prince; others: scipy solve_ivp with the compiled RHS")
+        "rosw", description="rosw: compiled Rosenbrock-W, the inner rings' velocities implicit (fast); "
+        "dopri5: compiled Dormand–Prince (the reference: the energy audit closes to ~1e-8); "
+        "others: scipy solve_ivp with the compiled RHS")
     rtol: Annotated[float, Positive] = 1.0e-6
-    atol: Annotated[float, Positive] = Field(1.0e-9, description="absolute tolerance on positions (m); rates scaled")
+    atol: Annotated[float, Positive] = Field(
+        1.0e-8, description="absolute tolerance on positions (m); angles, rates and spins scaled to match")
+    jacobian_reuse: Annotated[int, Field(ge=1, le=100)] = Field(
+        12, description="rosw: steps between Jacobian refreshes (a W-method keeps its order with a stale one)")
     max_step: Annotated[Time, Positive] = 1.0e-4
-    output_rate: Annotated[Annotated[float, _quantity("1/s")], Positive] = Field(20000.0, description="samples per second of simulated time (Hz)")
+    output_rate: Annotated[Annotated[float, _quantity("1/s")], Positive] = Field(
+        20000.0, description="samples per second of simulated time (Hz)")
     max_steps: Annotated[int, Field(ge=1)] = Field(50_000_000, description="give up after this many steps")
     store_ball_loads: bool = False
     chunk: Annotated[Time, Positive] = Field(0.005, description="simulated time per compiled call (progress, checks) (s)")

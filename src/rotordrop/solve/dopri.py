@@ -39,10 +39,11 @@ P_DENSE = np.array([
 
 @numba.njit(cache=True)
 def dopri_chunk(t, y, h, t_end, p, rtol, atol, h_max, k1, t_out, y_out, i_out, stats, max_steps,
-                n_ctrl):
+                n_ctrl, jac_every=1):
     """Integrate from t to t_end in place on y; k1 holds f(t, y) on entry and exit (FSAL).
 
     Fills y_out[i_out:] for the output times t_out[i_out:] that fall in (t, t_end].
+    (`jac_every` is unused: the same signature as the implicit loop's.)
     Returns (t, h, i_out, status).
     """
     n = y.shape[0]

@@ -93,7 +93,8 @@ def _integrate_compiled(model: Model, t_out: np.ndarray, progress, method: str) 
         t_end = min(t + sol.chunk, t_end_all)
         t, h, i_out, status = step_chunk(t, y, h, t_end, p, sol.rtol, model.atol, sol.max_step, k1,
                                           t_out, y_out, i_out, stats,
-                                          sol.max_steps - int(stats[1] + stats[2]), L.N_CONTROLLED)
+                                          sol.max_steps - int(stats[1] + stats[2]), L.N_CONTROLLED,
+                                          sol.jacobian_reuse)
         if status != STATUS_OK:
             break
         if not np.all(np.isfinite(y)):

@@ -4,11 +4,11 @@ Why: measured Jacobians of drops in rubbing contact have their large eigenvalues
 −9e6 s⁻¹) in the inner rings' velocity states (ẋ_b, ẏ_b, ż_b, ω_b): the friction law's steep
 stiction slope and the contact damping acting on a ring of 0.02–0.2 kg. Every other mode is
 slower than ~6e4 s⁻¹. A W-method keeps its order for *any* matrix W, so this one uses the
-exact finite-difference Jacobian of each inner ring's block (positions, velocities and spin:
-7 × 7 per bearing, both bearings from the same 7 extra evaluations, since the rings do not act
-on each other directly) and zero elsewhere: implicit where it must be, explicit where it can
-be. (Velocities alone gave the same step count: past the friction modes the step is set by
-accuracy, not stability.)
+finite-difference Jacobian of each inner ring's velocity block (ẋ_b, ẏ_b, ż_b, ω_b: 4 × 4 per
+bearing, both bearings from the same 4 extra evaluations, since the rings do not act on each
+other directly), zero elsewhere, and keeps it for `jac_every` steps: implicit where it must
+be, explicit where it can be. (Adding the ring positions to the block gave the same step
+count and accuracy at a higher cost per step.)
 
 ROS34PW2 (Rang & Angermann 2005): 4 stages, order 3, embedded order 2, L-stable, stiffly
 accurate; here in the transformed form of Hairer & Wanner (no Jacobian–vector products):
@@ -38,9 +38,9 @@ C41, C42, C43 = -6.3681792001283597, -6.7956209444668367, 2.8700986043310550
 M1, M2, M3, M4 = 4.1847604823191613, -0.28519201735549599, 2.2942803602790423, 1.0
 E1, E2, E3, E4 = 0.27774994764796860, -1.4032398951759992, 1.7726301276675510, 0.5
 
-STIFF = np.array([XB, YB, ZB, VXB, VYB, VZB, WB])
-STIFF_SCALE = np.array([1e-4, 1e-4, 1e-4, 1e-2, 1e-2, 1e-2, 1.0])  # typical sizes for FD steps
-NS = 7
+STIFF = np.array([VXB, VYB, VZB, WB])
+STIFF_SCALE = np.array([1e-2, 1e-2, 1e-2, 1.0])  # typical sizes for FD steps
+NS = 4
 
 
 @numba.njit(cache=True)
@@ -110,7 +110,7 @@ def _solve_stage(rhs_, u, hg, lu, piv):
 
 @numba.njit(cache=True)
 def rosw_chunk(t, y, h, t_end, p, rtol, atol, h_max, f0, t_out, y_out, i_out, stats, max_steps,
-               n_ctrl):
+               n_ctrl, jac_every=1):
     """Integrate from t to t_end in place on y; f0 holds f(t, y) on entry and exit.
 
     Same contract as dopri_chunk. Returns (t, h, i_out, status)."""
@@ -131,6 +131,7 @@ def rosw_chunk(t, y, h, t_end, p, rtol, atol, h_max, f0, t_out, y_out, i_out, st
     n_out = t_out.shape[0]
     steps = 0
     need_jac = True
+    jac_age = 0
     while t_end - t > 1e-13 * max(1.0, abs(t)):
         if steps >= max_steps:
             return t, h, i_out, STATUS_MAX_STEPS
@@ -151,6 +152,7 @@ def rosw_chunk(t, y, h, t_end, p, rtol, atol, h_max, f0, t_out, y_out, i_out, st
                         jac[b, r, k] = (ft[i] - f0[i]) / dk[b]
             stats[0] += NS
             need_jac = False
+            jac_age = 0
         h, last, collapsed = clip_step(t, h, t_end, h_max)
         if collapsed:
             return t, h, i_out, STATUS_STEP_COLLAPSE
@@ -213,8 +215,11 @@ def rosw_chunk(t, y, h, t_end, p, rtol, atol, h_max, f0, t_out, y_out, i_out, st
                 y[i] = y_new[i]
                 f0[i] = f_new[i]
             stats[1] += 1
-            need_jac = True
+            # a W-method keeps its order with a stale Jacobian: refresh it every few steps
+            jac_age += 1
+            need_jac = jac_age >= jac_every
         else:
             stats[2] += 1
+            need_jac = jac_age > 0  # a rejection with a stale Jacobian: refresh before retrying
         h *= new_step_factor(err, 2)
     return t_end, h, fill_remaining(t_out, y_out, i_out, t_end, y), STATUS_OK

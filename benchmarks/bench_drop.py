@@ -13,11 +13,12 @@ rotordrop is imported), on a short horizon `--baseline-duration` (default 0.04 s
 which covers the first impacts and ~35 ms of rubbing and takes ~45 s here; 0.3 s for the centric
 preset, whose first 0.3 s cost ~10x less per simulated second). Its wall time per simulated
 second is compared with the compiled run's wall time per simulated second (the headline
-ratio); the compiled dopri5 run on the same short horizon is also given (like-for-like ratio),
+ratio); the compiled run on the same short horizon is also given (like-for-like ratio),
 because the cost per simulated second is not uniform over a drop.
 
 Targets printed next to the figures: issue 2: <= 5 s for the default 0.5 s drop and >= 50x the
-baseline; later issue: <= 0.5 s and >= 300x.
+baseline; later issue: <= 0.5 s and >= 300x. The key metrics of the timed settings are then
+printed beside a tight-tolerance dopri5 reference of the same drop.
 """
 
 from __future__ import annotations
@@ -93,6 +94,24 @@ def time_compiled(preset: str, repeats: int, duration: float | None = None, warm
     }
 
 
+ACCURACY_KEYS = ("peak_axial_force_N", "peak_radial_force_upper_N", "peak_radial_force_lower_N",
+                 "mean_axial_force_after_0p1s_N", "settled_axial_force_N", "ring_speed_end_upper_rad_s",
+                 "ring_speed_end_lower_rad_s", "ring_spinup_time_upper_s", "orbit_max_radius_upper_m",
+                 "orbit_major_upper_m", "max_ball_load_upper_N", "energy_residual_relative")
+
+
+def compare_to_reference(preset: str) -> list:
+    """Key metrics of the preset as shipped beside a tight-tolerance dopri5 run of the same drop:
+    speed is not bought with accuracy silently."""
+    from rotordrop.scenario import load_scenario
+    from rotordrop.simulate import simulate
+
+    fast = simulate(preset).summary
+    ref = simulate(load_scenario(preset, {"solver.method": "dopri5", "solver.rtol": 1e-8,
+                                          "solver.atol": 1e-11})).summary
+    return [(k, float(fast[k]), float(ref[k])) for k in ACCURACY_KEYS]
+
+
 # --------------------------------------------------------------------------- table
 def _fmt_table(headers, rows, left=2):
     """Plain fixed-width table; the first `left` columns left-aligned, the rest right-aligned."""
@@ -126,15 +145,18 @@ def main(argv=None) -> int:
         bdur = args.baseline_duration or BASELINE_DURATION.get(preset, 0.04)
         print(f"[{preset}] compiled, full drop (warm + {args.repeats} timed) ...", file=sys.stderr, flush=True)
         full = time_compiled(preset, args.repeats)
-        print(f"[{preset}] compiled dopri5, {bdur} s horizon ...", file=sys.stderr, flush=True)
+        print(f"[{preset}] compiled, {bdur} s horizon ...", file=sys.stderr, flush=True)
         short = time_compiled(preset, args.repeats, bdur, warm=False)
         print(f"[{preset}] uncompiled RK45 baseline, {bdur} s horizon ...", file=sys.stderr, flush=True)
         base = run_baseline(preset, bdur)
+        print(f"[{preset}] tight reference (dopri5, rtol 1e-8, atol 1e-11) ...", file=sys.stderr, flush=True)
+        accuracy = compare_to_reference(preset)
         base_per_s = base["wall_s"] / base["duration_s"]
         full_per_s = full["wall_s"] / full["simulated_s"]
         short_per_s = short["wall_s"] / short["simulated_s"]
         results.append({
             "preset": preset, "compiled_full": full, "compiled_short": short, "baseline": base,
+            "accuracy": accuracy,
             "baseline_wall_per_sim_s": base_per_s, "compiled_wall_per_sim_s": full_per_s,
             "compiled_short_wall_per_sim_s": short_per_s,
             "speedup": base_per_s / full_per_s, "speedup_same_horizon": base_per_s / short_per_s,
@@ -150,10 +172,10 @@ def main(argv=None) -> int:
     rows = []
     for r in results:
         f, s, b = r["compiled_full"], r["compiled_short"], r["baseline"]
-        rows.append([r["preset"], "compiled dopri5 (full drop)", f"{f['simulated_s']:.3f}", f"{f['wall_s']:.2f}",
+        rows.append([r["preset"], f"compiled {f['method']} (full drop)", f"{f['simulated_s']:.3f}", f"{f['wall_s']:.2f}",
                      f"{f['integration_wall_s']:.2f}", f"{r['compiled_wall_per_sim_s']:.2f}", f["nfev"],
                      f"{r['speedup']:.0f}x"])
-        rows.append(["", "compiled dopri5 (short)", f"{s['simulated_s']:.3f}", f"{s['wall_s']:.2f}",
+        rows.append(["", f"compiled {s['method']} (short)", f"{s['simulated_s']:.3f}", f"{s['wall_s']:.2f}",
                      f"{s['integration_wall_s']:.2f}", f"{r['compiled_short_wall_per_sim_s']:.2f}", s["nfev"],
                      f"{r['speedup_same_horizon']:.0f}x"])
         rows.append(["", "baseline: uncompiled RK45 (short)", f"{b['duration_s']:.3f}", f"{b['wall_s']:.2f}",
@@ -172,6 +194,16 @@ def main(argv=None) -> int:
             trows.append([r["preset"], name, f"{wmax:g} s", f"{r['compiled_full']['wall_s']:.2f} s", ok(t["wall_ok"]),
                           f"{smin:g}x", f"{r['speedup']:.0f}x", ok(t["speedup_ok"])])
     print(_fmt_table(theaders, trows))
+    print()
+    print("accuracy of the timed settings against a tight reference (dopri5, rtol 1e-8, atol 1e-11), full drop")
+    aheaders = ["preset", "metric", "timed run", "reference", "difference"]
+    arows = []
+    for r in results:
+        for i, (key, a, b) in enumerate(r["accuracy"]):
+            # the residual is itself an error measure: show both, no ratio
+            diff = "—" if key == "energy_residual_relative" else f"{100 * (a - b) / b:+.3f} %"
+            arows.append([r["preset"] if i == 0 else "", key, f"{a:.6g}", f"{b:.6g}", diff])
+    print(_fmt_table(aheaders, arows))
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"machine": {"cpu": platform.processor() or platform.machine(), "cpus": os.cpu_count(),

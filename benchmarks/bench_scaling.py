@@ -136,7 +136,7 @@ def fmt_row(label: str, r: dict, extra: list[str] | None = None) -> str:
 def table(title: str, rows: list[tuple[str, dict]], rhs: dict | None = None) -> str:
     head = f"{'':<22}" + "".join(f"{c:>11}" for c in COLS)
     if rhs is not None:
-        head += f"{'RHS µs':>11}{'RHS share':>11}"
+        head += f"{'RHS µs':>11}{'RHS share':>11}"  # share: estimate, see the docstring
     out = [title, head]
     for label, r in rows:
         extra = None
@@ -187,7 +187,7 @@ def make_figure(res: dict, path: str) -> None:
           [lab for lab, _ in res["method"]])
     h1, l1 = axes[1].get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
-    axes[0].legend(h1 + h2, l1 + l2, fontsize=8, loc="upper left")
+    axes[0].legend(h1 + h2, l1 + l2, fontsize=8, loc="lower right")
 
     for ax, key, xs, xlabel in ((axes[6], "segments", SEGMENTS, "upper.segments"),
                                 (axes[7], "slices", SLICES, "upper/lower.slices")):

@@ -120,6 +120,5 @@ def _integrate_scipy(model: Model, t_out: np.ndarray, method: str) -> Integratio
     r = solve_ivp(fun, (0.0, t_out[-1]), model.y0, method=method, t_eval=t_out, rtol=sol.rtol,
                   atol=model.atol, max_step=sol.max_step)
     status = STATUS_OK if r.status == 0 else STATUS_STEP_COLLAPSE
-    n = r.t.size
     return Integration(r.t, r.y.T.copy(), method, status, r.message, int(r.nfev), -1, -1,
                        extra={"njev": int(getattr(r, "njev", 0)), "nlu": int(getattr(r, "nlu", 0))})

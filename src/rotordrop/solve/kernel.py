@@ -22,7 +22,7 @@ from ..physics.ballset import ball_set_load
 from ..physics.laws import contact_force, contact_potential, friction_coefficient
 from .layout import (
     B_A, B_AC, B_AF, B_ALPHA0, B_ANGULAR, B_AXIAL, B_CBALL, B_CP, B_CR, B_CVISC, B_CWA, B_CWR,
-    B_DA, B_DBORE, B_GAMMA, B_H, B_HFIXED, B_HPAD, B_HS, B_JB, B_KN, B_KWA, B_KWR, B_LCA, B_LCR,
+    B_DA, B_DBORE, B_GAMMA, B_HFIXED, B_HPAD, B_HS, B_JB, B_KN, B_KWA, B_KWR, B_LCA, B_LCR,
     B_LKA, B_LKR, B_MB, B_MH, B_MUB, B_NRING, B_NS, B_NSEG, B_PD, B_PRELOAD, B_RC, B_RESTX,
     B_RESTY, B_RESTZ, B_RF, B_RJ, B_RR, B_RW, B_SUPPORT, B_TWOROWS, B_Z, D_CONTACT_AXIAL,
     D_CONTACT_RADIAL, D_DRAG, D_FRICTION_AXIAL, D_FRICTION_RADIAL, D_SUPPORT, MAX_BALLS,

@@ -196,8 +196,24 @@ def test_save_run_figures_writes_valid_pngs(result_ds, tmp_path):
     paths = save_run_figures(result_ds, tmp_path / "run")
     names = {p.name for p in paths}
     assert names == {"orbit.png", "forces.png", "axial_displacement.png", "speeds.png",
-                     "energy.png", "orbit_3d.png", "housing_force.png"}
+                     "energy.png", "orbit_3d.png", "housing_force.png", "whirl.png"}
     for path in paths:
         data = path.read_bytes()
         assert data[:8] == PNG_MAGIC
         assert len(data) > 10_000
+
+
+def test_whirl_plot_reads_the_orbit_rate_and_radius():
+    from rotordrop.plots.figures import plot_whirl
+
+    ds = make_result_dataset(2000)
+    fig = plot_whirl(ds)
+    ax_r, ax_w = fig.axes
+    radius = ax_r.lines[0].get_ydata()
+    assert np.allclose(radius, ORBIT_RADIUS * 1e3)  # mm, upper bearing
+    # the synthetic orbit turns forward at 2π·50 rad/s while the rotor spins at 2000 e^(−t)
+    t = ds.time.values
+    expected = 2 * np.pi * 50.0 / (2000.0 * np.exp(-t))
+    ratio = ax_w.lines[1].get_ydata()  # lines[0] is the zero line
+    mid = slice(200, 1800)  # away from the window's edge effects
+    assert np.allclose(ratio[mid], expected[mid], rtol=1e-2)

@@ -46,7 +46,7 @@ def test_run_report_embeds_images_and_summary(run_dir):
     assert path == run_dir / "report.html"
     text = path.read_text(encoding="utf-8")
     images = _embedded_images(text)
-    assert len(images) == 7
+    assert len(images) == 8
     assert all(img[:8] == b"\x89PNG\r\n\x1a\n" for img in images)
     assert (run_dir / "orbit.png").read_bytes() in images
     # summary values and their units

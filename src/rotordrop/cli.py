@@ -102,8 +102,9 @@ def run(
     sc = load_scenario(scenario, _overrides(set_))
     console.print(f"[bold]{sc.name}[/]: {sc.drop.duration:g} s after the AMB failure at "
                   f"{sc.drop.speed * 30 / 3.141592653589793:.0f} r/min")
+    stream_to = out / "results.nc" if sc.solver.stream else None
     try:
-        result = simulate(sc, progress=progress and sys.stderr.isatty())
+        result = simulate(sc, progress=progress and sys.stderr.isatty(), stream_to=stream_to)
     except SolverError as exc:
         if exc.partial is not None:
             exc.partial.save(out, figures=figures)

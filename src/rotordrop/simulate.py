@@ -44,11 +44,15 @@ class Result:
     summary: dict
     model: Model | None = None
 
+    streamed_to: Path | None = None
+
     def save(self, out_dir, figures: bool = True) -> Path:
         """Write results.nc, summary.json and (optionally) the PNG figures into out_dir."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        self.dataset.to_netcdf(out / "results.nc", engine="h5netcdf")
+        target = out / "results.nc"
+        if self.streamed_to is None or Path(self.streamed_to).resolve() != target.resolve():
+            self.dataset.to_netcdf(target, engine="h5netcdf")
         (out / "summary.json").write_text(json.dumps(self.summary, indent=2, allow_nan=False) + "\n")
         if figures:
             from .plots.figures import save_run_figures
@@ -66,8 +70,10 @@ def _var(data, dims, units, long_name):
     return xr.Variable(dims, data, attrs={"units": units, "long_name": long_name})
 
 
-def build_dataset(model: Model, run: Integration) -> xr.Dataset:
-    """Assemble the result Dataset (docs/dev/contracts.md) from the sampled states."""
+def build_dataset(model: Model, run: Integration, energy_initial: float | None = None) -> xr.Dataset:
+    """Assemble the result Dataset (docs/dev/contracts.md) from the sampled states.
+
+    `energy_initial`: the audit's total at t = 0 when `run` holds a later stretch of the drop."""
     t, y = run.t, run.y
     n = t.size
     obs = np.full((n, L.N_OBS), np.nan)
@@ -132,7 +138,9 @@ def build_dataset(model: Model, run: Integration) -> xr.Dataset:
     v["energy_potential"] = _var(pot, time_, "J", "gravity, contact, ball and spring potential energy")
     v["energy_dissipated"] = _var(dissipated, time_, "J", "energy dissipated (contact damping, friction, bearing torque, drag)")
     v["work_external"] = _var(external, time_, "J", "external work (unbalance forcing, AMB, ball-train kinematics, drive)")
-    v["energy_residual"] = _var(total - (total[0] if n else 0.0), time_, "J",
+    if energy_initial is None:
+        energy_initial = float(total[0]) if n else 0.0
+    v["energy_residual"] = _var(total - energy_initial, time_, "J",
                                 "energy audit residual: (kinetic + potential + dissipated − external)(t) − (…)(0)")
     v["radial_clearance"] = _var(np.array([g.radial_clearance for g in model.bearings]), ("bearing",),
                                  "m", "radial protection clearance")
@@ -156,13 +164,18 @@ def build_dataset(model: Model, run: Integration) -> xr.Dataset:
         "solver_status": run.status,
         "solver_message": run.message,
         "wall_time_s": run.wall_time,
+        "energy_total_initial_J": energy_initial,
         "Conventions": "CF-1.8",
     }
     return xr.Dataset(v, coords=coords, attrs=attrs)
 
 
-def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None) -> Result:
+def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None, stream_to=None) -> Result:
     """Run one drop. `scenario` is a Scenario, a preset name or a TOML path.
+
+    With `stream_to` (a path), the samples are written to that results.nc chunk by chunk as the
+    run goes and never held in memory together (long coast-downs); `Result.dataset` then reads
+    that file lazily.
 
     Raises InputError for bad input, SolverError (with `.partial`) if the integration fails."""
     from .analysis.metrics import summarize
@@ -172,14 +185,88 @@ def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None
     model = build_model(scenario)
     duration = scenario.drop.duration
     bar = _progress_bar(duration) if progress else nullcontext(None)
-    with bar as cb:
-        run = integrate(model, progress=cb)
-    ds = build_dataset(model, run)
+    stream = _NetCDFStream(model, stream_to) if stream_to is not None else None
+    try:
+        with bar as cb:
+            run = integrate(model, progress=cb, sink=stream)
+    finally:
+        if stream is not None:
+            stream.close()
+    if stream is not None:
+        stream.finish(run)
+        ds = xr.open_dataset(stream.path, engine="h5netcdf")
+    else:
+        ds = build_dataset(model, run)
     summary = summarize(ds)
-    result = Result(ds, summary, model)
+    result = Result(ds, summary, model, streamed_to=stream.path if stream is not None else None)
     if not run.success:
         raise SolverError(f"{scenario.name}: {run.message}; the results up to that time are kept", partial=result)
     return result
+
+
+class _NetCDFStream:
+    """Appends each chunk of samples to a netCDF4 file with an unlimited time dimension."""
+
+    def __init__(self, model: Model, path):
+        import h5netcdf
+
+        self.model = model
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.file = h5netcdf.File(self.path, "w")
+        self.n = 0
+        self.energy_initial = None
+        self.attrs = {}
+
+    def __call__(self, t, y):
+        import h5py
+
+        chunk = build_dataset(self.model, Integration(t, y, "stream"), self.energy_initial)
+        if self.energy_initial is None:
+            self.energy_initial = float(chunk.attrs["energy_total_initial_J"])
+        f = self.file
+        k = t.size
+        if self.n == 0:
+            dims = {"time": None}
+            dims.update({d: chunk.sizes[d] for d in chunk.dims if d != "time"})
+            f.dimensions = dims
+            for name in chunk.coords:
+                var = chunk[name]
+                if var.dims != ("time",):
+                    values = var.values
+                    if values.dtype.kind in "US":  # labels: variable-length strings
+                        f.create_variable(name, var.dims, dtype=h5py.string_dtype(),
+                                          data=np.array([str(x) for x in values], dtype=object))
+                    else:
+                        f.create_variable(name, var.dims, dtype=values.dtype, data=values)
+            for name in list(chunk.data_vars) + ["time"]:
+                var = chunk[name]
+                if "time" in var.dims:
+                    v = f.create_variable(name, var.dims, dtype=var.dtype, chunks=True)
+                else:
+                    v = f.create_variable(name, var.dims, dtype=var.dtype, data=var.values)
+                v.attrs.update(var.attrs)
+            self.attrs = dict(chunk.attrs)
+        f.resize_dimension("time", self.n + k)
+        for name in list(chunk.data_vars) + ["time"]:
+            var = chunk[name]
+            if "time" in var.dims:
+                f.variables[name][self.n:self.n + k, ...] = var.values
+        self.n += k
+
+    def finish(self, run: Integration):
+        import h5netcdf
+
+        with h5netcdf.File(self.path, "a") as f:
+            attrs = dict(self.attrs)
+            attrs.update(solver_method=run.method, solver_nfev=run.nfev, solver_steps=run.steps,
+                         solver_rejected=run.rejected, solver_status=run.status, solver_message=run.message,
+                         wall_time_s=run.wall_time, energy_total_initial_J=self.energy_initial)
+            for key, value in attrs.items():
+                f.attrs[key] = value
+
+    def close(self):
+        self.file.close()
 
 
 class _progress_bar:

@@ -23,6 +23,7 @@ __all__ = [
     "plot_energy",
     "plot_orbit_3d",
     "plot_housing_force",
+    "plot_whirl",
     "save_run_figures",
     "FIGURE_FILES",
 ]
@@ -261,6 +262,43 @@ def plot_housing_force(ds: xr.Dataset) -> Figure:
     return fig
 
 
+def plot_whirl(ds: xr.Dataset) -> Figure:
+    """Whirl over time at each bearing plane: the orbit radius relative to the inner ring (mm,
+    with the clearance) and the orbit's mean turning rate over windows, as a fraction of the
+    spin speed (+ forward, − backward; 0 for bouncing or rubbing without rotation)."""
+    t, tlabel = _time_axis(ds)
+    time = ds["time"].values
+    fig = _new_figure(8.0, 6.0)
+    ax_r, ax_w = fig.subplots(2, 1, sharex=True)
+    # windows of ~1 % of the run (at least 5 ms): long enough to average, short enough to follow
+    dt = float(np.median(np.diff(time))) if time.size > 1 else 1.0
+    width = max(3, int(max(0.005, 0.01 * (time[-1] - time[0])) / dt)) if time.size > 1 else 1
+    spin = ds["rotor_speed"].values
+    for i, bearing in enumerate(_bearings(ds)):
+        x = _at_bearing(ds, "orbit_rel_x", bearing)
+        y = _at_bearing(ds, "orbit_rel_y", bearing)
+        ax_r.plot(t, np.hypot(x, y) * MM_PER_M, color=_colour(i), lw=0.7, label=bearing)
+        clearance = _radial_clearance(ds, bearing)
+        if clearance is not None:
+            ax_r.axhline(clearance * MM_PER_M, color=_colour(i), ls="--", lw=0.8)
+        if time.size > width:
+            rate = np.gradient(np.unwrap(np.arctan2(y, x)), time)
+            kernel = np.ones(width) / width
+            ratio = np.convolve(rate, kernel, mode="same") / np.where(np.abs(spin) > 1e-9, spin, np.nan)
+            ax_w.plot(t, ratio, color=_colour(i), lw=0.8, label=bearing)
+    ax_r.set_ylabel("orbit radius in the ring [mm]")
+    ax_r.set_title("orbit radius relative to the inner ring (dashed: radial clearance)")
+    ax_r.legend(loc="upper left", fontsize="small")
+    ax_w.axhline(0.0, color="k", lw=0.5)
+    ax_w.set_ylabel("whirl rate / spin speed")
+    ax_w.set_xlabel(tlabel)
+    ax_w.set_title("orbit turning rate (window mean), + forward / − backward")
+    for ax in (ax_r, ax_w):
+        ax.grid(True, lw=0.3)
+    fig.suptitle(_title(ds, "whirl"))
+    return fig
+
+
 FIGURE_FILES = {
     "orbit.png": plot_orbits,
     "forces.png": plot_forces,
@@ -269,6 +307,7 @@ FIGURE_FILES = {
     "energy.png": plot_energy,
     "orbit_3d.png": plot_orbit_3d,
     "housing_force.png": plot_housing_force,
+    "whirl.png": plot_whirl,
 }
 
 

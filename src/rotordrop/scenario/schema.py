@@ -234,6 +234,7 @@ class Solver(_Model):
         20000.0, description="samples per second of simulated time (Hz)")
     max_steps: Annotated[int, Field(ge=1)] = Field(50_000_000, description="give up after this many steps")
     store_ball_loads: bool = False
+    stream: bool = Field(False, description="write results.nc chunk by chunk as the run goes (bounded memory: long coast-downs)")
     chunk: Annotated[Time, Positive] = Field(0.005, description="simulated time per compiled call (progress, checks) (s)")
 
 

@@ -55,18 +55,22 @@ def output_times(duration: float, rate: float) -> np.ndarray:
     return t
 
 
-def integrate(model: Model, progress=None, duration: float | None = None) -> Integration:
+def integrate(model: Model, progress=None, duration: float | None = None, sink=None) -> Integration:
     """Integrate the model from its initial state over `duration` (default drop.duration).
 
-    `progress(t_done)` is called after each chunk (simulated seconds)."""
+    `progress(t_done)` is called after each chunk (simulated seconds). With `sink`, the compiled
+    loops hand each chunk's samples to `sink(t, y)` and keep none of them (bounded memory for
+    long runs); the returned Integration then holds only the last sample."""
     sol = model.scenario.solver
     duration = model.scenario.drop.duration if duration is None else duration
     t_out = output_times(duration, sol.output_rate)
     start = time.perf_counter()
     if sol.method in COMPILED:
-        res = _integrate_compiled(model, t_out, progress, sol.method)
+        res = _integrate_compiled(model, t_out, progress, sol.method, sink)
     else:
         res = _integrate_scipy(model, t_out, sol.method)
+        if sink is not None:
+            sink(res.t, res.y)
     res.wall_time = time.perf_counter() - start
     return res
 
@@ -74,16 +78,24 @@ def integrate(model: Model, progress=None, duration: float | None = None) -> Int
 COMPILED = {"dopri5": dopri_chunk, "rosw": rosw_chunk}
 
 
-def _integrate_compiled(model: Model, t_out: np.ndarray, progress, method: str) -> Integration:
+def _integrate_compiled(model: Model, t_out: np.ndarray, progress, method: str, sink=None) -> Integration:
     step_chunk = COMPILED[method]
     sol = model.scenario.solver
     p = model.p
     y = model.y0.copy()
     k1 = np.empty_like(y)
     evaluate(0.0, y, p, k1, EMPTY)
-    y_out = np.full((t_out.size, y.size), np.nan)
-    y_out[0] = y
-    i_out = 1
+    kept_t, kept_y = [], []
+
+    def emit(t_s, y_s):
+        if sink is not None:
+            sink(t_s, y_s)
+        else:
+            kept_t.append(t_s)
+            kept_y.append(y_s)
+
+    emit(t_out[:1], y[None, :].copy())
+    done = 1  # samples of t_out already emitted
     stats = np.zeros(3, dtype=np.int64)
     t, h = 0.0, 1e-6
     t_end_all = t_out[-1]
@@ -91,10 +103,17 @@ def _integrate_compiled(model: Model, t_out: np.ndarray, progress, method: str) 
     status = STATUS_OK
     while t_end_all - t > 1e-13 * max(1.0, t):
         t_end = min(t + sol.chunk, t_end_all)
-        t, h, i_out, status = step_chunk(t, y, h, t_end, p, sol.rtol, model.atol, sol.max_step, k1,
-                                          t_out, y_out, i_out, stats,
-                                          sol.max_steps - int(stats[1] + stats[2]), L.N_CONTROLLED,
-                                          sol.jacobian_reuse)
+        # this chunk's samples only: memory is bounded by the chunk, not the run
+        upto = int(np.searchsorted(t_out, t_end, side="right"))
+        t_chunk = t_out[done:upto]
+        y_chunk = np.full((t_chunk.size, y.size), np.nan)
+        t, h, n_new, status = step_chunk(t, y, h, t_end, p, sol.rtol, model.atol, sol.max_step, k1,
+                                         t_chunk, y_chunk, 0, stats,
+                                         sol.max_steps - int(stats[1] + stats[2]), L.N_CONTROLLED,
+                                         sol.jacobian_reuse)
+        if n_new:
+            emit(t_chunk[:n_new], y_chunk[:n_new])
+        done += n_new
         if status != STATUS_OK:
             break
         if not np.all(np.isfinite(y)):
@@ -104,9 +123,12 @@ def _integrate_compiled(model: Model, t_out: np.ndarray, progress, method: str) 
             progress(t)
         if stop_speed > 0 and abs(y[L.OMEGA]) < stop_speed:
             break
-    n = i_out
-    return Integration(t_out[:n], y_out[:n], method, status, MESSAGES[status] + f" (t = {t:.6g} s)",
-                       int(stats[0]) + 1, int(stats[1]), int(stats[2]))
+    if sink is None:
+        t_all, y_all = np.concatenate(kept_t), np.concatenate(kept_y)
+    else:
+        t_all, y_all = np.array([t]), y[None, :].copy()
+    return Integration(t_all, y_all, method, status, MESSAGES[status] + f" (t = {t:.6g} s)",
+                       int(stats[0]) + 1, int(stats[1]), int(stats[2]), extra={"samples": done})
 
 
 def _integrate_scipy(model: Model, t_out: np.ndarray, method: str) -> Integration:

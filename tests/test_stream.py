@@ -1,0 +1,43 @@
+"""Long runs: results streamed to disk as they are computed, and the stop-speed end."""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from rotordrop.scenario import load_scenario
+from rotordrop.simulate import simulate
+
+
+def test_streamed_results_equal_the_in_memory_ones(tmp_path):
+    sc = load_scenario("Pang2023-centric", {"drop.duration": 0.03, "solver.chunk": 0.004})
+    a = simulate(sc)
+    b = simulate(sc, stream_to=tmp_path / "results.nc")
+    assert b.dataset.sizes == a.dataset.sizes
+    for name in ("time", "rotor_z", "axial_force", "radial_force", "ring_speed", "energy_residual"):
+        np.testing.assert_array_equal(b.dataset[name].values, a.dataset[name].values)
+    assert b.summary == a.summary | {"wall_time_s": b.summary["wall_time_s"]}
+    on_disk = xr.open_dataset(tmp_path / "results.nc", engine="h5netcdf")
+    assert list(on_disk.bearing.values) == ["upper", "lower"]
+    assert on_disk.attrs["solver_steps"] == a.dataset.attrs["solver_steps"]
+    assert on_disk.axial_force.attrs["units"] == "N"
+
+
+def test_run_stops_below_the_stop_speed():
+    """A braking drive torque takes the rotor from 2000 to 1000 r/min: the run ends there."""
+    omega0, stop, brake = 209.44, 104.72, -50.0
+    sc = load_scenario("Pang2023-centric", {"drop.speed": omega0, "drop.stop_speed": stop,
+                                            "drop.drive_torque": brake, "drop.duration": 2.0})
+    r = simulate(sc)
+    t_end = float(r.dataset.time[-1])
+    jp = sc.rotor.polar_inertia
+    # friction only adds to the brake, and the loop checks the speed after each 5 ms chunk
+    assert t_end <= (omega0 - stop) * jp / -brake + sc.solver.chunk
+    assert t_end > 0.5 * (omega0 - stop) * jp / -brake
+    assert float(r.dataset.rotor_speed[-1]) < stop + 0.05 * (omega0 - stop)
+    assert r.summary["rotor_speed_end_rad_s"] < stop + 10
+
+
+def test_coastdown_preset_streams():
+    sc = load_scenario("Pang2023-coastdown")
+    assert sc.solver.stream and sc.drop.duration == pytest.approx(60.0)
+    assert sc.drop.stop_speed == pytest.approx(1000 * np.pi / 30)

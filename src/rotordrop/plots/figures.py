@@ -31,6 +31,7 @@ __all__ = [
 MM_PER_M = 1e3
 RPM_PER_RAD_S = 60.0 / (2.0 * np.pi)
 DPI = 120
+MAX_PLOT_SAMPLES = 20_000  # figures of longer runs are thinned to this many samples
 
 _BEARING_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
 
@@ -277,7 +278,8 @@ def plot_whirl(ds: xr.Dataset) -> Figure:
     for i, bearing in enumerate(_bearings(ds)):
         x = _at_bearing(ds, "orbit_rel_x", bearing)
         y = _at_bearing(ds, "orbit_rel_y", bearing)
-        ax_r.plot(t, np.hypot(x, y) * MM_PER_M, color=_colour(i), lw=0.7, label=bearing)
+        keep = slice(None, None, max(1, -(-time.size // MAX_PLOT_SAMPLES)))
+        ax_r.plot(t[keep], np.hypot(x, y)[keep] * MM_PER_M, color=_colour(i), lw=0.7, label=bearing)
         clearance = _radial_clearance(ds, bearing)
         if clearance is not None:
             ax_r.axhline(clearance * MM_PER_M, color=_colour(i), ls="--", lw=0.8)
@@ -285,7 +287,7 @@ def plot_whirl(ds: xr.Dataset) -> Figure:
             rate = np.gradient(np.unwrap(np.arctan2(y, x)), time)
             kernel = np.ones(width) / width
             ratio = np.convolve(rate, kernel, mode="same") / np.where(np.abs(spin) > 1e-9, spin, np.nan)
-            ax_w.plot(t, ratio, color=_colour(i), lw=0.8, label=bearing)
+            ax_w.plot(t[keep], ratio[keep], color=_colour(i), lw=0.8, label=bearing)
     ax_r.set_ylabel("orbit radius in the ring [mm]")
     ax_r.set_title("orbit radius relative to the inner ring (dashed: radial clearance)")
     ax_r.legend(loc="upper left", fontsize="small")
@@ -311,13 +313,26 @@ FIGURE_FILES = {
 }
 
 
+def _thin(ds: xr.Dataset) -> xr.Dataset:
+    n = ds.sizes.get("time", 0)
+    if n > MAX_PLOT_SAMPLES:
+        return ds.isel(time=slice(None, None, -(-n // MAX_PLOT_SAMPLES)))
+    return ds
+
+
 def save_run_figures(ds: xr.Dataset, outdir: str | Path, *, dpi: int = DPI) -> list[Path]:
-    """Write the run figures as PNG files into `outdir` (created if needed); return their paths."""
+    """Write the run figures as PNG files into `outdir` (created if needed); return their paths.
+
+    A long run (a coast-down) is thinned to at most MAX_PLOT_SAMPLES samples for the figures:
+    denser lines add nothing on a page and cost memory."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
+    full = ds
+    ds = _thin(ds)
     written = []
     for filename, plot in FIGURE_FILES.items():
-        fig = plot(ds)
+        # the whirl rate needs every sample (a thinned orbit aliases); it thins its own lines
+        fig = plot(full if plot is plot_whirl else ds)
         path = outdir / filename
         fig.savefig(path, dpi=dpi, format="png")
         written.append(path)

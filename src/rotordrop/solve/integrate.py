@@ -1,8 +1,9 @@
 """Integrator backends over the compiled right-hand side, with one small entry point.
 
-`integrate(model, progress=None)` returns the output times, states and solver statistics.
-Backends: `dopri5` (the compiled Dormand–Prince loop, chunked so Python can report progress
-and keep what was computed if a chunk fails) and scipy's `solve_ivp` methods (LSODA, BDF,
+`integrate(model, progress=None, sink=None)` returns the output times, states and solver
+statistics. Backends: the compiled loops `rosw` (Rosenbrock-W, the shipped tier) and `dopri5`
+(Dormand–Prince, the reference), both chunked so Python can report progress, stream samples
+and keep what was computed if a chunk fails; and scipy's `solve_ivp` methods (LSODA, BDF,
 Radau, RK45) calling the same compiled `rhs`.
 """
 

@@ -32,6 +32,8 @@ import subprocess
 import sys
 import time
 
+from _tables import fmt_table  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
+
 PRESETS = ("Pang2023", "Pang2023-centric")
 # baseline horizon per preset, each ~30-60 s uncompiled on a 2-core x86 box: the eccentric drop
 # rubs from ~5 ms on and is dense from the start; the centric one stays cheap for longer
@@ -113,17 +115,6 @@ def compare_to_reference(preset: str) -> list:
 
 
 # --------------------------------------------------------------------------- table
-def _fmt_table(headers, rows, left=2):
-    """Plain fixed-width table; the first `left` columns left-aligned, the rest right-aligned."""
-    w = [max(len(str(h)), *(len(str(r[i])) for r in rows)) for i, h in enumerate(headers)]
-
-    def fmt(cells):
-        return "  ".join(str(c).ljust(x) if i < left else str(c).rjust(x)
-                         for i, (c, x) in enumerate(zip(cells, w))).rstrip()
-
-    return "\n".join([fmt(headers), "  ".join("-" * x for x in w)] + [fmt(r) for r in rows])
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--json", metavar="PATH", help="write the figures as JSON")
@@ -182,7 +173,7 @@ def main(argv=None) -> int:
                      f"{b['integration_wall_s']:.2f}", f"{r['baseline_wall_per_sim_s']:.1f}", b["nfev"], "1x"])
     print(f"rotordrop drop benchmark  ({platform.processor() or platform.machine()}, {os.cpu_count()} cpu, "
           f"python {platform.python_version()}; compiled = median of {args.repeats}, warm JIT cache)")
-    print(_fmt_table(headers, rows))
+    print(fmt_table(headers, rows, left=2))
     print("speedup = baseline wall per simulated second / this row's wall per simulated second "
           "(wall = end-to-end simulate())")
     print()
@@ -193,7 +184,7 @@ def main(argv=None) -> int:
             t = r["targets"][name]
             trows.append([r["preset"], name, f"{wmax:g} s", f"{r['compiled_full']['wall_s']:.2f} s", ok(t["wall_ok"]),
                           f"{smin:g}x", f"{r['speedup']:.0f}x", ok(t["speedup_ok"])])
-    print(_fmt_table(theaders, trows))
+    print(fmt_table(theaders, trows, left=2))
     print()
     print("accuracy of the timed settings against a tight reference (dopri5, rtol 1e-8, atol 1e-11), full drop")
     aheaders = ["preset", "metric", "timed run", "reference", "difference"]
@@ -203,7 +194,7 @@ def main(argv=None) -> int:
             # the residual is itself an error measure: show both, no ratio
             diff = "—" if key == "energy_residual_relative" else f"{100 * (a - b) / b:+.3f} %"
             arows.append([r["preset"] if i == 0 else "", key, f"{a:.6g}", f"{b:.6g}", diff])
-    print(_fmt_table(aheaders, arows))
+    print(fmt_table(aheaders, arows, left=2))
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"machine": {"cpu": platform.processor() or platform.machine(), "cpus": os.cpu_count(),

@@ -25,6 +25,8 @@ import subprocess
 import sys
 import time
 
+from _tables import fmt_table  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
+
 PRESET = "Pang2023"
 REFERENCE = ("reference dopri5", "dopri5", 1e-9, 1e-12)
 CANDIDATES = (
@@ -105,16 +107,6 @@ def _pct(e):
     return f"{100 * e:.2g}%" if e >= 1e-6 else f"{100 * e:.0e}%"
 
 
-def _fmt_table(headers, rows, left=1):
-    w = [max(len(str(h)), *(len(str(r[i])) for r in rows)) for i, h in enumerate(headers)]
-
-    def fmt(cells):
-        return "  ".join(str(c).ljust(x) if i < left else str(c).rjust(x)
-                         for i, (c, x) in enumerate(zip(cells, w))).rstrip()
-
-    return "\n".join([fmt(headers), "  ".join("-" * x for x in w)] + [fmt(r) for r in rows])
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--duration", type=float, default=0.03, help="simulated seconds (default 0.03)")
@@ -174,7 +166,7 @@ def main(argv=None) -> int:
                 + ["0"] * len(QUANTITIES))
     print(f"{PRESET}, {args.duration:g} s horizon (first axial impact ~5.5 ms, then rubbing); "
           f"errors relative to dopri5 rtol 1e-9 / atol 1e-12")
-    print(_fmt_table(headers, rows))
+    print(fmt_table(headers, rows))
     v = ref["values"]
     print("reference values: " + ", ".join(
         f"{c} = {v[k]:.6g}" for c, k in QUANTITIES) + "  (N, N, rad/s, rad/s, rad/s, m)")

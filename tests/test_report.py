@@ -123,3 +123,21 @@ def test_rejects_other_directory(tmp_path):
 def test_rejects_missing_directory(tmp_path):
     with pytest.raises(InputError):
         write_report(tmp_path / "does-not-exist")
+
+
+def test_study_report_includes_figures_in_a_figures_folder(tmp_path):
+    """`rotordrop paper` writes its figures into figures/: the report embeds them."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from rotordrop.report.html import write_report
+
+    (tmp_path / "comparison.md").write_text("# comparison\n\n| a | b |\n|---|---|\n| 1 | 2 |\n")
+    (tmp_path / "figures").mkdir()
+    fig = Figure()
+    FigureCanvasAgg(fig)
+    fig.subplots().plot([0, 1], [0, 1])
+    fig.savefig(tmp_path / "figures" / "fig06_axial_force.png")
+    text = write_report(tmp_path).read_text()
+    assert text.count("data:image/png;base64,") == 1
+    assert "fig06_axial_force.png" in text

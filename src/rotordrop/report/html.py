@@ -33,6 +33,7 @@ _FIGURE_ORDER = (
     "axial_displacement.png",
     "speeds.png",
     "energy.png",
+    "whirl.png",
 )
 
 # Unit suffixes of summary.json keys (longest first wins), shown in the unit column.
@@ -340,7 +341,8 @@ def _pipe_table(block: list[str]) -> str:
 # --- shared -----------------------------------------------------------------------------------
 
 def _figures(directory: Path) -> list[str]:
-    pngs = {p.name: p for p in directory.glob("*.png") if p.is_file()}
+    # a run keeps its figures beside summary.json; `rotordrop paper` puts them in figures/
+    pngs = {p.name: p for pattern in ("*.png", "figures/*.png") for p in directory.glob(pattern) if p.is_file()}
     ordered = [pngs[n] for n in _FIGURE_ORDER if n in pngs]
     ordered += sorted((p for n, p in pngs.items() if n not in _FIGURE_ORDER), key=lambda p: p.name)
     if not ordered:

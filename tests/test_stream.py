@@ -8,7 +8,10 @@ from rotordrop.scenario import load_scenario
 from rotordrop.simulate import simulate
 
 
-def test_streamed_results_equal_the_in_memory_ones(tmp_path):
+def test_streamed_results_equal_the_in_memory_ones(tmp_path, monkeypatch):
+    import rotordrop.simulate as sim
+
+    monkeypatch.setattr(sim._NetCDFStream, "FLUSH_SAMPLES", 97)  # several blocks, odd sizes
     sc = load_scenario("Pang2023-centric", {"drop.duration": 0.03, "solver.chunk": 0.004})
     a = simulate(sc)
     b = simulate(sc, stream_to=tmp_path / "results.nc")
@@ -41,3 +44,15 @@ def test_coastdown_preset_streams():
     sc = load_scenario("Pang2023-coastdown")
     assert sc.solver.stream and sc.drop.duration == pytest.approx(60.0)
     assert sc.drop.stop_speed == pytest.approx(1000 * np.pi / 30)
+    assert not sc.upper.housing.fixed and not sc.lower.housing.fixed
+
+
+@pytest.mark.slow
+def test_damped_supports_keep_the_whirl_at_the_clearance():
+    """The coast-down preset's damped outer-ring supports bound the whirl that runs away on
+    fixed rings: 1.5 s of the coast-down, radial forces of order 1 kN, orbit near the clearance."""
+    sc = load_scenario("Pang2023-coastdown", {"drop.duration": 1.5, "solver.stream": False})
+    s = simulate(sc).summary
+    assert s["peak_radial_force_upper_N"] < 3000
+    assert s["orbit_max_radius_upper_m"] < 1.2 * sc.upper.clearance.radial
+    assert s["whirl_upper"] == "forward"

@@ -205,7 +205,10 @@ def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None
 
 
 class _NetCDFStream:
-    """Appends each chunk of samples to a netCDF4 file with an unlimited time dimension."""
+    """Appends the samples to a netCDF4 file with an unlimited time dimension, in blocks of at
+    most FLUSH_SAMPLES (building a Dataset per 5 ms chunk would cost more than the integration)."""
+
+    FLUSH_SAMPLES = 10_000
 
     def __init__(self, model: Model, path):
         import h5netcdf
@@ -217,8 +220,23 @@ class _NetCDFStream:
         self.n = 0
         self.energy_initial = None
         self.attrs = {}
+        self.pending_t, self.pending_y, self.pending = [], [], 0
 
     def __call__(self, t, y):
+        self.pending_t.append(t)
+        self.pending_y.append(y)
+        self.pending += t.size
+        if self.pending >= self.FLUSH_SAMPLES:
+            self.flush()
+
+    def flush(self):
+        if not self.pending:
+            return
+        t, y = np.concatenate(self.pending_t), np.concatenate(self.pending_y)
+        self.pending_t, self.pending_y, self.pending = [], [], 0
+        self._write(t, y)
+
+    def _write(self, t, y):
         import h5py
 
         chunk = build_dataset(self.model, Integration(t, y, "stream"), self.energy_initial)
@@ -266,6 +284,7 @@ class _NetCDFStream:
                 f.attrs[key] = value
 
     def close(self):
+        self.flush()
         self.file.close()
 
 

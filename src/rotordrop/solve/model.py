@@ -14,7 +14,6 @@ from scipy.optimize import brentq, root
 
 from ..bearings.catalogue import BearingData, get_bearing
 from ..errors import InputError
-from ..physics.ballset import ball_set_load
 from ..physics.laws import CONTACT_LAWS, FRICTION_LAWS, impact_speed, palmgren_line_stiffness
 from ..physics.rotor import initial_rotor_state, amb_force_at_drop
 from ..scenario.schema import ContactLaw, FrictionLaw, Scenario, TouchdownBearing
@@ -149,23 +148,22 @@ def _bearing_params(p, b: int, tb: TouchdownBearing, where: str, g: float) -> Be
 
 
 def _support_force(p, b, d):
-    """Support force on the ring of bearing b for a ring displacement d from the housing."""
+    """Support force on the ring of bearing b for a ring displacement d from the housing.
+
+    Read from the kernel itself, so the support laws exist once: with the rotor levitated (far
+    from the ring) and nothing moving, the ring's acceleration is F_support / m_b + g."""
     o = L.pb(b)
-    support = int(p[o + L.B_SUPPORT])
-    has_axial = p[o + L.B_AXIAL] > 0.5
-    dz = d[2] if has_axial else 0.0
-    if support == L.SUPPORT_BALLS:
-        fx, fy, fz, *_ = ball_set_load(
-            d[0], d[1], dz, 0.0, 0.0, 0.0, 0.0, 0.0, int(p[o + L.B_Z]), p[o + L.B_A], p[o + L.B_ALPHA0],
-            p[o + L.B_KN], 0.0, p[o + L.B_PD], p[o + L.B_PRELOAD], int(p[o + L.B_TWOROWS]),
-            int(p[o + L.B_ANGULAR]), EMPTY)
-        return np.array([fx, fy, fz if has_axial else 0.0])
-    dr = math.hypot(d[0], d[1])
-    f = np.zeros(3)
-    if dr > 0:
-        f[:2] = -p[o + L.B_LKR] * dr**1.5 * np.array(d[:2]) / dr
-    if has_axial:
-        f[2] = -math.copysign(p[o + L.B_LKA] * abs(dz) ** 1.5, dz)
+    s = L.sb(b)
+    q = p.copy()
+    q[o + L.B_RESTX:o + L.B_RESTZ + 1] = 0.0
+    y = np.zeros(L.N_STATES)
+    y[s + L.XB:s + L.ZB + 1] = d
+    dy = np.zeros_like(y)
+    evaluate(0.0, y, q, dy, EMPTY)
+    g = q[[L.P_GX, L.P_GY, L.P_GZ]]
+    f = q[o + L.B_MB] * (dy[s + L.VXB:s + L.VZB + 1] - g)
+    if q[o + L.B_AXIAL] <= 0.5:
+        f[2] = 0.0  # no axial ring DOF: its weight goes straight to the housing
     return f
 
 

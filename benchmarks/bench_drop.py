@@ -32,7 +32,7 @@ import subprocess
 import sys
 import time
 
-from _tables import fmt_table  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
+from _common import fmt_table, time_runs  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 PRESETS = ("Pang2023", "Pang2023-centric")
 # baseline horizon per preset, each ~30-60 s uncompiled on a 2-core x86 box: the eccentric drop
@@ -80,12 +80,7 @@ def time_compiled(preset: str, repeats: int, duration: float | None = None, warm
     ov = {} if duration is None else {"drop.duration": duration}
     if warm:
         simulate(preset, overrides=ov)  # loads (or builds) the numba cache; untimed
-    walls, integ = [], []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        r = simulate(preset, overrides=ov)
-        walls.append(time.perf_counter() - t0)
-        integ.append(float(r.dataset.attrs["wall_time_s"]))
+    walls, integ, r = time_runs(preset, ov, repeats)
     a = r.dataset.attrs
     return {
         "preset": preset, "duration_s": float(r.model.scenario.drop.duration),

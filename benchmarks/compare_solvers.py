@@ -23,9 +23,8 @@ import os
 import statistics
 import subprocess
 import sys
-import time
 
-from _tables import fmt_table  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
+from _common import fmt_table, time_runs  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 PRESET = "Pang2023"
 REFERENCE = ("reference dopri5", "dopri5", 1e-9, 1e-12)
@@ -64,12 +63,7 @@ def _worker(method: str, rtol: float | None, atol: float | None, duration: float
     simulate(PRESET, overrides={"drop.duration": 1e-4})  # warm the JIT cache, untimed
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
-        walls, integ = [], []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            r = simulate(PRESET, overrides=ov)
-            walls.append(time.perf_counter() - t0)
-            integ.append(float(r.dataset.attrs["wall_time_s"]))
+        walls, integ, r = time_runs(PRESET, ov, repeats)
     s, a = r.summary, r.dataset.attrs
     values = {k: s.get(k) for _, k in QUANTITIES if k in s}
     values["rotor_z_end_m"] = float(r.dataset["rotor_z"].values[-1])

@@ -135,7 +135,7 @@ def run(
     check: bool = typer.Option(False, "--check", help="exit with 3 when the verdict is FAIL (docs/assessment.md §3)"),
 ):
     """Simulate one drop and write results.nc, summary.json and figures; the last line is the
-    verdict against the scenario's [limits], PASS or FAIL (docs/assessment.md).
+    verdict against the scenario's \\[limits], PASS or FAIL (docs/assessment.md).
 
     Exit status: 0 the run finished (whatever the verdict, unless --check); 1 the integration
     failed (its partial results and a summary with ok = false are written); 2 bad input or an

@@ -236,18 +236,25 @@ def build_dataset(model: Model, run: Integration, energy_initial: float | None =
         "axial_clearance_m": model.bearings[0].axial_clearance,
         "scenario_toml": sc.to_toml(),
         "rotordrop_version": __version__,
-        "solver_method": run.method,
-        "solver_nfev": run.nfev,
-        "solver_steps": run.steps,
-        "solver_rejected": run.rejected,
-        "solver_status": run.status,
-        "solver_message": run.message,
-        "wall_time_s": run.wall_time,
-        "energy_total_initial_J": energy_initial,
+        **solver_attrs(run, energy_initial),
         "complete": 1,  # the dataset holds every sample the run computed (a stream: 0 until closed)
         "Conventions": "CF-1.8",
     }
     return xr.Dataset(v, coords=coords, attrs=attrs)
+
+
+def solver_attrs(run: Integration, energy_initial: float) -> dict:
+    """The result's attributes from the integration: the solver's outcome and counts and, with
+    `solver.averaging`, the jumps (docs/coastdown.md, "Whirl-cycle averaging": `averaged_intervals` holds their start
+    and end times in pairs)."""
+    attrs = {"solver_method": run.method, "solver_nfev": run.nfev, "solver_steps": run.steps,
+             "solver_rejected": run.rejected, "solver_status": run.status,
+             "solver_message": run.message, "wall_time_s": run.wall_time,
+             "energy_total_initial_J": energy_initial}
+    if "jumps" in run.extra:
+        attrs |= {"averaging_jumps": run.extra["jumps"], "averaged_s": run.extra["averaged_s"],
+                  "averaged_intervals": np.asarray(run.extra["averaged_intervals"], float).reshape(-1)}
+    return attrs
 
 
 def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None, stream_to=None) -> Result:
@@ -476,11 +483,7 @@ class _NetCDFStream:
     def finish(self, run: Integration):
         """The last samples, the solver's outcome, and ``complete = 1``."""
         self.flush()
-        attrs = {"solver_method": run.method, "solver_nfev": run.nfev, "solver_steps": run.steps,
-                 "solver_rejected": run.rejected, "solver_status": run.status,
-                 "solver_message": run.message, "wall_time_s": run.wall_time,
-                 "energy_total_initial_J": self.energy_initial}
-        for key, value in attrs.items():
+        for key, value in solver_attrs(run, self.energy_initial).items():
             if value is not None:
                 self.file.attrs[key] = value
         self.file.attrs["complete"] = 1

@@ -370,6 +370,29 @@ def _lower_default() -> TouchdownBearing:
     return TouchdownBearing(bearing="61809", arrangement="single", position=-0.1, axial_contact=False)
 
 
+class Averaging(_Model):
+    """Whirl-cycle averaging of a steady rub (projective integration, docs/coastdown.md, "Whirl-cycle averaging"):
+    resolved bursts of a few revolutions measure the slow rates — the rotor's deceleration, every
+    bearing's heat and losses — and, while they stay steady, the run jumps ahead on them, the
+    spins scaled so the energy audit stays closed, the samples in between replayed from the
+    burst. Off by default: a drop is resolved throughout."""
+
+    enabled: bool = Field(False, description="average steady stretches of a long run (spin-downs)")
+    start: Annotated[Time, NonNegative, Plausible(0.0, 1e4)] = Field(
+        1.0, description="resolve everything before this time (s): the drop and its transient")
+    revolutions: Annotated[Number, Positive, Plausible(1.0, 1e4)] = Field(
+        20.0, description="length of a measured burst, in revolutions of the rotor")
+    settle_revolutions: Annotated[Number, NonNegative, Plausible(0.0, 1e4)] = Field(
+        5.0, description="revolutions resolved after each jump before the next burst is measured")
+    speed_step: Annotated[Number, Positive, Plausible(1e-4, 0.5)] = Field(
+        0.05, description="largest relative change of the spin speed in one jump")
+    max_jump: Annotated[Time, Positive, Plausible(1e-3, 1e4)] = Field(
+        2.0, description="longest jump (s)")
+    steady_tol: Annotated[Number, Positive, Plausible(1e-4, 0.5)] = Field(
+        0.03, description="a burst is steady when each bearing's losses and the drag agree in its "
+        "two halves within this share of its dissipated power")
+
+
 class Solver(_Model):
     method: Literal["rosw", "dopri5", "LSODA", "BDF", "Radau", "RK45"] = Field(
         "rosw", description="rosw: compiled Rosenbrock-W, the inner rings' velocities implicit (fast); "
@@ -396,6 +419,7 @@ class Solver(_Model):
     stream: bool = Field(False, description="write results.nc chunk by chunk as the run goes (bounded memory: long coast-downs)")
     chunk: Annotated[Time, Positive, Plausible(1e-5, 10.0)] = Field(
         0.005, description="simulated time per compiled call (progress, checks) (s)")
+    averaging: Averaging = Averaging()
 
 
 class Limits(_Model):

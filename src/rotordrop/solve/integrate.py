@@ -130,55 +130,98 @@ def _chunk_end(t: float, chunk: float, t_end_all: float) -> float:
     return t_end_all if t_end_all - t_end <= 1e-9 * chunk else t_end
 
 
-def _integrate_compiled(model: Model, t_out: np.ndarray, progress, method: str, sink=None) -> Integration:
-    step_chunk = COMPILED[method]
-    sol = model.scenario.solver
-    p = model.p
-    y = model.y0.copy()
-    k1 = np.empty_like(y)
-    evaluate(0.0, y, p, k1, EMPTY)
-    kept_t, kept_y = [], []
+class _Run:
+    """A compiled integration in progress: its state, step, statistics and the samples it has
+    emitted. `resolve` integrates on to a time; `averaging.py` also moves it by projection."""
 
-    def emit(t_s, y_s):
-        if sink is not None:
-            sink(t_s, y_s)
+    def __init__(self, model: Model, t_out: np.ndarray, method: str, sink=None):
+        self.model, self.t_out, self.sink = model, t_out, sink
+        self.step_chunk = COMPILED[method]
+        self.y = model.y0.copy()
+        self.k1 = np.empty_like(self.y)
+        self.t, self.h = 0.0, 1e-6
+        self.refresh()
+        self.stats = np.zeros(3, dtype=np.int64)
+        self.status, self.why, self.stopped = STATUS_OK, "", False
+        self.kept_t, self.kept_y = [], []
+        self.window = None  # [t list, y list] while `resolve(..., keep=True)` collects samples
+        self.extra = {}
+        self.emit(t_out[:1], self.y[None, :].copy())
+        self.done = 1  # samples of t_out already emitted
+
+    def refresh(self) -> None:
+        """k1 = f(t, y) after the state was set from outside the compiled loop."""
+        evaluate(self.t, self.y, self.model.p, self.k1, EMPTY)
+
+    def emit(self, t_s, y_s) -> None:
+        if self.sink is not None:
+            self.sink(t_s, y_s)
         else:
-            kept_t.append(t_s)
-            kept_y.append(y_s)
+            self.kept_t.append(t_s)
+            self.kept_y.append(y_s)
+        if self.window is not None:
+            self.window[0].append(t_s)
+            self.window[1].append(y_s)
 
-    emit(t_out[:1], y[None, :].copy())
-    done = 1  # samples of t_out already emitted
-    stats = np.zeros(3, dtype=np.int64)
-    t, h = 0.0, 1e-6
-    t_end_all = t_out[-1]
-    stop_speed = model.scenario.drop.stop_speed
-    status, why = STATUS_OK, ""
-    while t_end_all - t > 1e-13 * max(1.0, t):
-        t_end = _chunk_end(t, sol.chunk, t_end_all)
-        # this chunk's samples only: memory is bounded by the chunk, not the run
-        upto = int(np.searchsorted(t_out, t_end, side="right"))
-        t_chunk = t_out[done:upto]
-        y_chunk = np.full((t_chunk.size, y.size), np.nan)
-        t, h, n_new, status, why = _advance(step_chunk, model, t, y, h, t_end, k1, t_chunk, y_chunk, stats,
-                                            t_end_all)
-        if n_new:
-            emit(t_chunk[:n_new], y_chunk[:n_new])
-        done += n_new
-        if status != STATUS_OK:
-            break
-        if not np.all(np.isfinite(y)):
-            status = STATUS_NONFINITE
-            break
-        if progress is not None:
-            progress(t)
-        if stop_speed > 0 and abs(y[L.OMEGA]) < stop_speed:
-            break
-    if sink is None:
-        t_all, y_all = np.concatenate(kept_t), np.concatenate(kept_y)
+    @property
+    def t_end(self) -> float:
+        return float(self.t_out[-1])
+
+    @property
+    def finished(self) -> bool:
+        return self.stopped or self.status != STATUS_OK or self.t_end - self.t <= 1e-13 * max(1.0, self.t)
+
+    def resolve(self, t_stop: float, progress=None, keep: bool = False) -> None:
+        """Integrate from t to min(t_stop, the run's end) in chunks, emitting the samples; stops
+        early at a failure or at drop.stop_speed. keep: also collect the samples in `window` (calls
+        with keep in a row add to it; one without clears it)."""
+        sol = self.model.scenario.solver
+        stop_speed = self.model.scenario.drop.stop_speed
+        t_stop = self.t_end if self.t_end - t_stop <= 1e-9 * sol.chunk else min(t_stop, self.t_end)
+        if not keep:
+            self.window = None
+        elif self.window is None:
+            self.window = [[], []]
+        while not self.finished and t_stop - self.t > 1e-13 * max(1.0, self.t):
+            t_end = _chunk_end(self.t, sol.chunk, t_stop)
+            # this chunk's samples only: memory is bounded by the chunk, not the run
+            upto = int(np.searchsorted(self.t_out, t_end, side="right"))
+            t_chunk = self.t_out[self.done:upto]
+            y_chunk = np.full((t_chunk.size, self.y.size), np.nan)
+            self.t, self.h, n_new, self.status, self.why = _advance(
+                self.step_chunk, self.model, self.t, self.y, self.h, t_end, self.k1, t_chunk, y_chunk,
+                self.stats, self.t_end)
+            if n_new:
+                self.emit(t_chunk[:n_new], y_chunk[:n_new])
+            self.done += n_new
+            if self.status == STATUS_OK and not np.all(np.isfinite(self.y)):
+                self.status = STATUS_NONFINITE
+            if self.status != STATUS_OK:
+                break
+            if progress is not None:
+                progress(self.t)
+            if stop_speed > 0 and abs(self.y[L.OMEGA]) < stop_speed:
+                self.stopped = True
+
+    def result(self, method: str) -> Integration:
+        if self.sink is None:
+            t_all, y_all = np.concatenate(self.kept_t), np.concatenate(self.kept_y)
+        else:
+            t_all, y_all = np.array([self.t]), self.y[None, :].copy()
+        message = MESSAGES[self.status] + (self.why or f" (t = {self.t:.6g} s)")
+        return Integration(t_all, y_all, method, self.status, message, int(self.stats[0]) + 1,
+                           int(self.stats[1]), int(self.stats[2]), extra={"samples": self.done, **self.extra})
+
+
+def _integrate_compiled(model: Model, t_out: np.ndarray, progress, method: str, sink=None) -> Integration:
+    run = _Run(model, t_out, method, sink)
+    if model.scenario.solver.averaging.enabled:
+        from .averaging import integrate_averaged
+
+        integrate_averaged(run, progress)
     else:
-        t_all, y_all = np.array([t]), y[None, :].copy()
-    return Integration(t_all, y_all, method, status, MESSAGES[status] + (why or f" (t = {t:.6g} s)"),
-                       int(stats[0]) + 1, int(stats[1]), int(stats[2]), extra={"samples": done})
+        run.resolve(run.t_end, progress)
+    return run.result(method)
 
 
 def _advance(step_chunk, model, t, y, h, t_end, k1, t_chunk, y_chunk, stats, duration):

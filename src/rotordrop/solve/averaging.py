@@ -1,0 +1,193 @@
+"""Whirl-cycle averaging of a steady rub: projective integration of a long run (spin-downs).
+
+A spin-down rubs for minutes in a whirl that repeats every few milliseconds; what changes slowly
+is the spin, the losses and the heat they make. `integrate_averaged` resolves the drop and its
+transient (up to `solver.averaging.start`), then alternates:
+
+1. **settle**: `settle_revolutions` resolved, so the fast states follow the last jump;
+2. **burst**: `revolutions` resolved and measured in two halves: the rate of every integrated
+   flow (each bearing's contact, friction and support losses, the drag, the work of the drive,
+   unbalance and ball trains) from the flows' states, which are exact integrals;
+3. **steady?** each bearing's losses (its heat) and the drag agree in the two halves within
+   `steady_tol` of the burst's dissipated power. If not (a transient: a whirl setting in or changing), nothing is
+   projected and the run stays resolved burst after burst until it is steady again;
+4. **jump** by Δ ≤ `max_jump`, with the spin changing by at most `speed_step`: the flows advance
+   at their rates at the jump's mid speed (linear in the speed through the last two steady
+   bursts, a second-order projection), and the spins — rotor and inner rings together, the
+   ratio the burst measured — are scaled by the factor that keeps the energy audit where the
+   burst left it (kinetic + potential + dissipated − work unchanged). The run goes on from the
+   burst's last state so scaled.
+
+The output samples inside a jump replay the burst's samples, period after period, with the
+spins following the projected speed and the flows rising linearly: forces, orbits, whirl
+regime, ball loads and stress cycles are the burst's, temperatures come from the projected
+heat (docs/coastdown.md, "Whirl-cycle averaging"). The jumps are listed in the result (`averaged_intervals`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import layout as L
+from .kernel import energy_audit
+
+FLOWS = np.arange(L.Q0, L.N_STATES)  # the integrated flows: dissipated energies, external work
+DISSIPATED = np.array([*range(L.Q0, L.Q0 + L.N_BEARINGS * L.NQB), L.D_DRAG]) - L.Q0  # within FLOWS
+SPINS = np.array([L.OMEGA, *(L.S0 + b * L.NSB + L.WB for b in range(L.N_BEARINGS))])
+#: the groups of flows held to steadiness (rows, over FLOWS): each bearing's losses, the drag
+HEAT = np.zeros((L.N_BEARINGS + 1, FLOWS.size))
+for _b in range(L.N_BEARINGS):
+    HEAT[_b, _b * L.NQB:(_b + 1) * L.NQB] = 1.0
+HEAT[-1, L.D_DRAG - L.Q0] = 1.0
+
+
+@dataclass
+class Burst:
+    """A resolved, measured stretch: its start, middle and end states and its output samples."""
+
+    t: tuple[float, float, float]
+    y: tuple[np.ndarray, np.ndarray, np.ndarray]
+    ts: np.ndarray
+    ys: np.ndarray
+
+    def rates(self, a: int = 0, b: int = 2) -> np.ndarray:
+        """The flows' mean rates (W) between its points a and b (0 start, 1 middle, 2 end)."""
+        return (self.y[b][FLOWS] - self.y[a][FLOWS]) / (self.t[b] - self.t[a])
+
+    @property
+    def speed(self) -> float:
+        return 0.5 * (self.y[0][L.OMEGA] + self.y[2][L.OMEGA])
+
+    @property
+    def deceleration(self) -> float:
+        return (self.y[2][L.OMEGA] - self.y[0][L.OMEGA]) / (self.t[2] - self.t[0])
+
+    def steady(self, tol: float) -> bool:
+        """Each bearing's losses (its heat) and the drag agree in the two halves within `tol` of
+        the burst's dissipated power. Not the external work: the drive's is prescribed."""
+        first, second = self.rates(0, 1), self.rates(1, 2)
+        power = abs(self.rates()[DISSIPATED].sum())
+        return bool(np.all(abs(HEAT @ (first - second)) <= tol * power))
+
+
+def integrate_averaged(run, progress=None) -> None:
+    """Integrate `run` (integrate._Run) to its end with averaging (the module's docstring)."""
+    avg = run.model.scenario.solver.averaging
+    run.extra.update(jumps=0, averaged_s=0.0, averaged_intervals=[])
+    history: list[Burst] = []  # the last steady bursts in a row (at most two)
+    run.resolve(avg.start, progress)
+    while not run.finished:
+        period = 2 * math.pi / max(abs(run.y[L.OMEGA]), 1e-3)
+        run.resolve(run.t + avg.settle_revolutions * period, progress)
+        burst = _measure(run, avg.revolutions * period, progress)
+        if burst is None:
+            break
+        if not burst.steady(avg.steady_tol):
+            history.clear()
+            continue
+        history = [*history[-1:], burst]
+        dt = _jump_length(run, burst, avg)
+        if dt > 0:
+            _jump(run, history, dt)
+            if progress is not None:
+                progress(run.t)
+
+
+def _measure(run, length: float, progress) -> Burst | None:
+    """Resolve `length` in two halves, keeping the samples; None if the run ended meanwhile."""
+    t0, y0 = run.t, run.y.copy()
+    run.resolve(t0 + 0.5 * length, progress, keep=True)
+    tm, ym = run.t, run.y.copy()
+    run.resolve(t0 + length, progress, keep=True)
+    if run.finished:
+        return None
+    ts, ys = run.window
+    run.window = None
+    empty = (np.empty(0), np.empty((0, run.y.size)))
+    ts, ys = (np.concatenate(ts), np.concatenate(ys)) if ts else empty
+    return Burst((t0, tm, run.t), (y0, ym, run.y.copy()), ts, ys)
+
+
+def _jump_length(run, burst: Burst, avg) -> float:
+    """Δ: at most max_jump and the run's end, the spin changing by at most speed_step; 0 (no
+    jump) where the run would reach drop.stop_speed within it and a burst: resolve to the end."""
+    dt = min(avg.max_jump, run.t_end - run.t)
+    omega, rate = abs(run.y[L.OMEGA]), burst.deceleration * math.copysign(1.0, run.y[L.OMEGA])
+    if rate < 0:
+        dt = min(dt, avg.speed_step * omega / -rate)
+        stop = run.model.scenario.drop.stop_speed
+        if stop > 0 and (omega - stop) / -rate <= dt + (burst.t[2] - burst.t[0]):
+            return 0.0
+    return dt if dt > burst.t[2] - burst.t[0] else 0.0
+
+
+def _rates_at(history: list[Burst], speed: float) -> np.ndarray:
+    """The flows' rates at `speed`: linear through the last two steady bursts (constant with one)."""
+    last = history[-1]
+    if len(history) < 2 or abs(last.speed - history[0].speed) < 1e-3 * abs(last.speed):
+        return last.rates()
+    slope = (last.rates() - history[0].rates()) / (last.speed - history[0].speed)
+    return last.rates() + slope * (speed - last.speed)
+
+
+def _jump(run, history: list[Burst], dt: float) -> None:
+    """Project the run by dt from its current state (the last burst's end)."""
+    burst = history[-1]
+    y1, t1 = run.y.copy(), run.t
+    work = (np.empty_like(y1), np.zeros(L.N_OBS))
+    target = energy_audit(t1, y1, run.model.p, *work)[0]
+    mid = y1[L.OMEGA] + 0.5 * burst.deceleration * dt
+    for _ in range(2):  # the rates at the mid speed, which depends on the scale
+        flows = y1[FLOWS] + _rates_at(history, mid) * dt
+        scale = _spin_scale(run.model.p, t1 + dt, y1, flows, target, work)
+        mid = 0.5 * (1.0 + scale) * y1[L.OMEGA]
+    _replay(run, burst, dt, scale, flows)
+    run.y[SPINS] *= scale
+    run.y[FLOWS] = flows
+    run.t = t1 + dt
+    run.refresh()
+    run.extra["jumps"] += 1
+    run.extra["averaged_s"] += dt
+    run.extra["averaged_intervals"].append((t1, t1 + dt))
+
+
+def _spin_scale(p, t, y1, flows, target, work) -> float:
+    """The factor s on the spins (rotor and rings) for which the energy audit of y1 with the
+    flows advanced is `target` again; the spins' kinetic energy goes as s², Newton in s²."""
+    y = y1.copy()
+    y[FLOWS] = flows
+
+    def miss(u):
+        y[SPINS] = y1[SPINS] * math.sqrt(max(u, 0.0))
+        return energy_audit(t, y, p, *work)[0] - target
+
+    u = 1.0
+    for _ in range(4):
+        m = miss(u)
+        slope = (miss(u * (1 + 1e-6)) - m) / (u * 1e-6)
+        u -= m / slope
+    return math.sqrt(max(u, 0.0))
+
+
+def _replay(run, burst: Burst, dt: float, scale: float, flows: np.ndarray) -> None:
+    """Emit the output samples in (t, t + dt]: the burst's samples period after period, the
+    spins on the projected speed, the flows rising linearly to `flows`."""
+    t1, y1 = run.t, run.y
+    upto = int(np.searchsorted(run.t_out, t1 + dt, side="right"))
+    ts = run.t_out[run.done:upto]
+    if not ts.size or not burst.ts.size:
+        run.done = max(run.done, upto)
+        return
+    t0, length = burst.t[0], burst.t[2] - burst.t[0]
+    idx = np.clip(np.searchsorted(burst.ts, t0 + (ts - t1) % length), 0, burst.ts.size - 1)
+    ys = burst.ys[idx].copy()
+    frac = (ts - t1) / dt
+    speed_now = y1[L.OMEGA] * np.sqrt(1.0 + (scale * scale - 1.0) * frac)  # kinetic energy linear in t
+    speed_then = np.interp(burst.ts[idx], (t0, burst.t[2]), (burst.y[0][L.OMEGA], y1[L.OMEGA]))
+    ys[:, SPINS] *= (speed_now / speed_then)[:, None]
+    ys[:, FLOWS] = y1[FLOWS] + (flows - y1[FLOWS]) * frac[:, None]
+    run.emit(ts, ys)
+    run.done = upto

@@ -26,7 +26,7 @@ def time_at_speed(ds, rpm: float) -> float:
     """The first time the rotor's spin falls below `rpm` (linear between samples)."""
     s, t = ds.rotor_speed.values * RPM, ds.time.values
     i = int(np.argmax(s < rpm))
-    return float(np.interp(rpm, s[i:i - 2:-1], t[i:i - 2:-1])) if i > 0 else float("nan")
+    return float(np.interp(rpm, s[i : i - 2 : -1], t[i : i - 2 : -1])) if i > 0 else float("nan")
 
 
 def window_rows(ds, t0, t1, t_at):
@@ -35,12 +35,20 @@ def window_rows(ds, t0, t1, t_at):
     yield "rpm", "rotor rpm at the window's end", float(end.rotor_speed) * RPM
     for b in ("upper", "lower"):
         yield "rpm", f"ring rpm {b}", float(end.ring_speed.sel(bearing=b)) * RPM
-        yield "temperature", f"largest temperature {b} (°C)", float(w.temperature.sel(bearing=b).max()) - 273.15
+        yield (
+            "temperature",
+            f"largest temperature {b} (°C)",
+            float(w.temperature.sel(bearing=b).max()) - 273.15,
+        )
         radius = np.hypot(w.orbit_rel_x.sel(bearing=b), w.orbit_rel_y.sel(bearing=b))
         yield "orbit", f"mean orbit radius {b} (mm)", float(radius.mean()) * 1e3
         yield "peak", f"peak radial force {b} (N)", float(w.radial_force.sel(bearing=b).max())
         regime = w.whirl_regime.sel(bearing=b).values.astype(int)
-        yield None, f"whirl regime shares {b}", np.round(np.bincount(regime, minlength=6) / regime.size, 3)
+        yield (
+            None,
+            f"whirl regime shares {b}",
+            np.round(np.bincount(regime, minlength=6) / regime.size, 3),
+        )
 
 
 def main(argv=None) -> int:
@@ -52,7 +60,9 @@ def main(argv=None) -> int:
     t_end = float(ref.time[-1])
     # both at the same simulated time: the earlier of the two stops
     t_common = min(t_end, float(avg.time[-1]))
-    print(f"{'window':<12} {'quantity':<34} {'averaged':>12} {'resolved':>12} {'diff':>8} {'bound':>6}")
+    print(
+        f"{'window':<12} {'quantity':<34} {'averaged':>12} {'resolved':>12} {'diff':>8} {'bound':>6}"
+    )
     for t0, t1 in ((0.0, 10.0), (30.0, 40.0), (t_end - 10.0, t_end)):
         rows_a = list(window_rows(avg, t0, t1, t_common))
         rows_r = list(window_rows(ref, t0, t1, t_common))
@@ -64,12 +74,16 @@ def main(argv=None) -> int:
             ok = "ok" if abs(d) <= BOUNDS[kind] else "MISS"
             print(f"{t0:5.1f}-{t1:<5.1f} {name:<34} {x:12.5g} {y:12.5g} {100 * d:+7.2f}% {ok:>6}")
     ta, tr = time_at_speed(avg, 1000), time_at_speed(ref, 1000)
-    print(f"time to 1 000 r/min: averaged {ta:.3f} s, resolved {tr:.3f} s ({100 * (ta - tr) / tr:+.2f} %)")
+    print(
+        f"time to 1 000 r/min: averaged {ta:.3f} s, resolved {tr:.3f} s ({100 * (ta - tr) / tr:+.2f} %)"
+    )
     for name, ds in (("averaged", avg), ("resolved", ref)):
         res = float(abs(ds.energy_residual).max() / ds.energy_dissipated[-1])
-        print(f"{name}: energy residual {res:.2e} of the dissipated energy; "
-              f"{ds.attrs.get('averaged_s', 0.0):.1f} s of {float(ds.time[-1]):.1f} s projected in "
-              f"{ds.attrs.get('averaging_jumps', 0)} jumps; {ds.attrs['solver_steps']} steps")
+        print(
+            f"{name}: energy residual {res:.2e} of the dissipated energy; "
+            f"{ds.attrs.get('averaged_s', 0.0):.1f} s of {float(ds.time[-1]):.1f} s projected in "
+            f"{ds.attrs.get('averaging_jumps', 0)} jumps; {ds.attrs['solver_steps']} steps"
+        )
     return 0
 
 

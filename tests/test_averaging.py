@@ -50,7 +50,9 @@ def test_the_jump_scales_the_spins_so_the_energy_audit_closes():
     jumped = y.copy()
     jumped[FLOWS] = flows
     jumped[[L.OMEGA, L.S0 + L.WB, L.S0 + L.NSB + L.WB]] *= s
-    assert energy_audit(0.0, jumped, model.p, *work)[0] == pytest.approx(target, rel=1e-12, abs=1e-6)
+    assert energy_audit(0.0, jumped, model.p, *work)[0] == pytest.approx(
+        target, rel=1e-12, abs=1e-6
+    )
     # the rotor's spin carries nearly all of the kinetic energy: ½ Jp Ω² (1 − s²) ≈ 3 kJ
     jp, omega = model.scenario.rotor.polar_inertia, y[L.OMEGA]
     assert 0.5 * jp * omega**2 * (1 - s * s) == pytest.approx(3000.0, rel=2e-3)
@@ -61,7 +63,9 @@ def short_spindowns():
     """3.5 s of the spin-down preset, averaged from 1 s on (the default), and resolved throughout."""
     base = {"drop.duration": 3.5, "solver.stream": False, "solver.output_rate": 2000.0}
     averaged = {**base, "solver.averaging.enabled": True, "solver.averaging.max_jump": 0.5}
-    return simulate("Pang2023-spindown", overrides=averaged), simulate("Pang2023-spindown", overrides=base)
+    return simulate("Pang2023-spindown", overrides=averaged), simulate(
+        "Pang2023-spindown", overrides=base
+    )
 
 
 def test_an_averaged_spindown_follows_the_resolved_one(short_spindowns):

@@ -40,7 +40,7 @@ SPINS = np.array([L.OMEGA, *(L.S0 + b * L.NSB + L.WB for b in range(L.N_BEARINGS
 #: the groups of flows held to steadiness (rows, over FLOWS): each bearing's losses, the drag
 HEAT = np.zeros((L.N_BEARINGS + 1, FLOWS.size))
 for _b in range(L.N_BEARINGS):
-    HEAT[_b, _b * L.NQB:(_b + 1) * L.NQB] = 1.0
+    HEAT[_b, _b * L.NQB : (_b + 1) * L.NQB] = 1.0
 HEAT[-1, L.D_DRAG - L.Q0] = 1.0
 
 
@@ -177,7 +177,7 @@ def _replay(run, burst: Burst, dt: float, scale: float, flows: np.ndarray) -> No
     spins on the projected speed, the flows rising linearly to `flows`."""
     t1, y1 = run.t, run.y
     upto = int(np.searchsorted(run.t_out, t1 + dt, side="right"))
-    ts = run.t_out[run.done:upto]
+    ts = run.t_out[run.done : upto]
     if not ts.size or not burst.ts.size:
         run.done = max(run.done, upto)
         return
@@ -185,7 +185,9 @@ def _replay(run, burst: Burst, dt: float, scale: float, flows: np.ndarray) -> No
     idx = np.clip(np.searchsorted(burst.ts, t0 + (ts - t1) % length), 0, burst.ts.size - 1)
     ys = burst.ys[idx].copy()
     frac = (ts - t1) / dt
-    speed_now = y1[L.OMEGA] * np.sqrt(1.0 + (scale * scale - 1.0) * frac)  # kinetic energy linear in t
+    speed_now = y1[L.OMEGA] * np.sqrt(
+        1.0 + (scale * scale - 1.0) * frac
+    )  # kinetic energy linear in t
     speed_then = np.interp(burst.ts[idx], (t0, burst.t[2]), (burst.y[0][L.OMEGA], y1[L.OMEGA]))
     ys[:, SPINS] *= (speed_now / speed_then)[:, None]
     ys[:, FLOWS] = y1[FLOWS] + (flows - y1[FLOWS]) * frac[:, None]

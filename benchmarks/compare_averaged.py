@@ -51,28 +51,36 @@ def window_rows(ds, t0, t1, t_at):
         )
 
 
+def compare(avg, ref):
+    """Rows (window, quantity, averaged, resolved, relative difference or None, bound or None)."""
+    t_end = float(ref.time[-1])
+    # both at the same simulated time: the earlier of the two stops
+    t_common = min(t_end, float(avg.time[-1]))
+    for t0, t1 in ((0.0, 10.0), (30.0, 40.0), (t_end - 10.0, t_end)):
+        rows_r = list(window_rows(ref, t0, t1, t_common))
+        for (kind, name, x), (_, _, y) in zip(window_rows(avg, t0, t1, t_common), rows_r):
+            window = f"{t0:5.1f}-{t1:<5.1f}"
+            if kind is None:
+                yield window, name, x, y, None, None
+            else:
+                yield window, name, x, y, (x - y) / abs(y), BOUNDS[kind]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("averaged")
     ap.add_argument("resolved")
     a = ap.parse_args(argv)
     avg, ref = (xr.open_dataset(p, engine="h5netcdf") for p in (a.averaged, a.resolved))
-    t_end = float(ref.time[-1])
-    # both at the same simulated time: the earlier of the two stops
-    t_common = min(t_end, float(avg.time[-1]))
     print(
         f"{'window':<12} {'quantity':<34} {'averaged':>12} {'resolved':>12} {'diff':>8} {'bound':>6}"
     )
-    for t0, t1 in ((0.0, 10.0), (30.0, 40.0), (t_end - 10.0, t_end)):
-        rows_a = list(window_rows(avg, t0, t1, t_common))
-        rows_r = list(window_rows(ref, t0, t1, t_common))
-        for (kind, name, x), (_, _, y) in zip(rows_a, rows_r):
-            if kind is None:
-                print(f"{t0:5.1f}-{t1:<5.1f} {name:<34} {x} {y}")
-                continue
-            d = (x - y) / abs(y)
-            ok = "ok" if abs(d) <= BOUNDS[kind] else "MISS"
-            print(f"{t0:5.1f}-{t1:<5.1f} {name:<34} {x:12.5g} {y:12.5g} {100 * d:+7.2f}% {ok:>6}")
+    for window, name, x, y, d, bound in compare(avg, ref):
+        if d is None:
+            print(f"{window} {name:<34} {x} {y}")
+        else:
+            ok = "ok" if abs(d) <= bound else "MISS"
+            print(f"{window} {name:<34} {x:12.5g} {y:12.5g} {100 * d:+7.2f}% {ok:>6}")
     ta, tr = time_at_speed(avg, 1000), time_at_speed(ref, 1000)
     print(
         f"time to 1 000 r/min: averaged {ta:.3f} s, resolved {tr:.3f} s ({100 * (ta - tr) / tr:+.2f} %)"

@@ -18,8 +18,9 @@ transient (up to `solver.averaging.start`), then alternates:
    burst left it (kinetic + potential + dissipated − work unchanged). The run goes on from the
    burst's last state so scaled.
 
-The output samples inside a jump replay the burst's samples, period after period, with the
-spins following the projected speed and the flows rising linearly: forces, orbits, whirl
+The output samples inside a jump replay a burst's samples, period after period — its first half
+the burst before it, its second half the burst after it — with the spins following the
+projected speed and the flows rising linearly: forces, orbits, whirl
 regime, ball loads and stress cycles are the burst's, temperatures come from the projected
 heat (docs/coastdown.md, "Whirl-cycle averaging"). The jumps are listed in the result (`averaged_intervals`).
 """
@@ -78,11 +79,15 @@ def integrate_averaged(run, progress=None) -> None:
     avg = run.model.scenario.solver.averaging
     run.extra.update(jumps=0, averaged_s=0.0, averaged_intervals=[])
     history: list[Burst] = []  # the last steady bursts in a row (at most two)
+    pending = None  # the second half of the last jump, replayed from the burst after it
     run.resolve(avg.start, progress)
     while not run.finished:
         period = 2 * math.pi / max(abs(run.y[L.OMEGA]), 1e-3)
         run.resolve(run.t + avg.settle_revolutions * period, progress)
         burst = _measure(run, avg.revolutions * period, progress)
+        if pending is not None:
+            pending.finish(run, burst)
+            pending = None
         if burst is None:
             break
         if not burst.steady(avg.steady_tol):
@@ -91,9 +96,11 @@ def integrate_averaged(run, progress=None) -> None:
         history = [*history[-1:], burst]
         dt = _jump_length(run, burst, avg)
         if dt > 0:
-            _jump(run, history, dt)
+            pending = _jump(run, history, dt)
             if progress is not None:
                 progress(run.t)
+    if pending is not None:
+        pending.finish(run, None)
 
 
 def _measure(run, length: float, progress) -> Burst | None:
@@ -133,8 +140,10 @@ def _rates_at(history: list[Burst], speed: float) -> np.ndarray:
     return last.rates() + slope * (speed - last.speed)
 
 
-def _jump(run, history: list[Burst], dt: float) -> None:
-    """Project the run by dt from its current state (the last burst's end)."""
+def _jump(run, history: list[Burst], dt: float) -> Projection:
+    """Project the run by dt from its current state (the last burst's end). The first half of
+    the jump's samples are replayed from that burst now; the returned Projection replays the
+    second half from the next burst, and the run holds its samples until then."""
     burst = history[-1]
     y1, t1 = run.y.copy(), run.t
     work = (np.empty_like(y1), np.zeros(L.N_OBS))
@@ -144,7 +153,13 @@ def _jump(run, history: list[Burst], dt: float) -> None:
         flows = y1[FLOWS] + _rates_at(history, mid) * dt
         scale = _spin_scale(run.model.p, t1 + dt, y1, flows, target, work)
         mid = 0.5 * (1.0 + scale) * y1[L.OMEGA]
-    _replay(run, burst, dt, scale, flows)
+    plan = Projection(t1, dt, y1, scale, flows, burst)
+    upto = int(np.searchsorted(run.t_out, t1 + dt, side="right"))
+    ts = run.t_out[run.done : upto]
+    plan.second = ts[ts > t1 + 0.5 * dt]
+    plan.replay(run, ts[ts <= t1 + 0.5 * dt], burst)
+    run.done = upto
+    run.hold = []
     run.y[SPINS] *= scale
     run.y[FLOWS] = flows
     run.t = t1 + dt
@@ -152,6 +167,7 @@ def _jump(run, history: list[Burst], dt: float) -> None:
     run.extra["jumps"] += 1
     run.extra["averaged_s"] += dt
     run.extra["averaged_intervals"].append((t1, t1 + dt))
+    return plan
 
 
 def _spin_scale(p, t, y1, flows, target, work) -> float:
@@ -172,24 +188,40 @@ def _spin_scale(p, t, y1, flows, target, work) -> float:
     return math.sqrt(max(u, 0.0))
 
 
-def _replay(run, burst: Burst, dt: float, scale: float, flows: np.ndarray) -> None:
-    """Emit the output samples in (t, t + dt]: the burst's samples period after period, the
-    spins on the projected speed, the flows rising linearly to `flows`."""
-    t1, y1 = run.t, run.y
-    upto = int(np.searchsorted(run.t_out, t1 + dt, side="right"))
-    ts = run.t_out[run.done : upto]
-    if not ts.size or not burst.ts.size:
-        run.done = max(run.done, upto)
-        return
-    t0, length = burst.t[0], burst.t[2] - burst.t[0]
-    idx = np.clip(np.searchsorted(burst.ts, t0 + (ts - t1) % length), 0, burst.ts.size - 1)
-    ys = burst.ys[idx].copy()
-    frac = (ts - t1) / dt
-    speed_now = y1[L.OMEGA] * np.sqrt(
-        1.0 + (scale * scale - 1.0) * frac
-    )  # kinetic energy linear in t
-    speed_then = np.interp(burst.ts[idx], (t0, burst.t[2]), (burst.y[0][L.OMEGA], y1[L.OMEGA]))
-    ys[:, SPINS] *= (speed_now / speed_then)[:, None]
-    ys[:, FLOWS] = y1[FLOWS] + (flows - y1[FLOWS]) * frac[:, None]
-    run.emit(ts, ys)
-    run.done = upto
+@dataclass
+class Projection:
+    """A jump from (t1, y1) by dt: the spins scaled by `scale`, the flows advanced to `flows`."""
+
+    t1: float
+    dt: float
+    y1: np.ndarray
+    scale: float
+    flows: np.ndarray
+    before: Burst
+    second: np.ndarray = None  # the output times of its second half, replayed by `finish`
+
+    def replay(self, run, ts: np.ndarray, burst: Burst) -> None:
+        """Emit samples at the times ts inside the jump: `burst`'s samples period after period,
+        the spins on the projected speed (kinetic energy linear in time), the flows rising
+        linearly from y1's to `flows`."""
+        if not ts.size or not burst.ts.size:
+            return
+        t0, length = burst.t[0], burst.t[2] - burst.t[0]
+        idx = np.clip(np.searchsorted(burst.ts, t0 + (ts - self.t1) % length), 0, burst.ts.size - 1)
+        ys = burst.ys[idx].copy()
+        frac = (ts - self.t1) / self.dt
+        y1 = self.y1
+        speed_now = y1[L.OMEGA] * np.sqrt(1.0 + (self.scale**2 - 1.0) * frac)
+        trend = (burst.y[0][L.OMEGA], burst.y[2][L.OMEGA])
+        speed_then = np.interp(burst.ts[idx], (t0, burst.t[2]), trend)
+        ys[:, SPINS] *= (speed_now / speed_then)[:, None]
+        ys[:, FLOWS] = y1[FLOWS] + (self.flows - y1[FLOWS]) * frac[:, None]
+        run.emit(ts, ys)
+
+    def finish(self, run, after: Burst | None) -> None:
+        """The second half from the burst after the jump (the one before where there is none),
+        then the samples the run held meanwhile, in time order."""
+        held, run.hold = run.hold, None
+        self.replay(run, self.second, after or self.before)
+        for t_s, y_s in held:
+            run.emit(t_s, y_s)

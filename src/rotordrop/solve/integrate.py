@@ -94,8 +94,11 @@ def is_cached(method: str) -> bool | None:
     """Whether numba's cache holds the compiled loop of `method` (its index file exists): a
     run without it compiles first (~5-10 s). None where it cannot tell (a scipy method, or a
     numba whose cache layout differs)."""
-    index = getattr(getattr(getattr(COMPILED.get(method), "_cache", None), "_cache_file", None),
-                    "_index_path", None)
+    index = getattr(
+        getattr(getattr(COMPILED.get(method), "_cache", None), "_cache_file", None),
+        "_index_path",
+        None,
+    )
     return None if index is None else os.path.exists(index)
 
 
@@ -106,14 +109,33 @@ def _load_compiled(model: Model, step_chunk) -> None:
     k1 = np.empty_like(y)
     evaluate(0.0, y, model.p, k1, EMPTY)
     no_samples = (np.empty(0), np.empty((0, y.size)), 0)
-    step_chunk(_chunk_args(model, 0.0, y, 1e-6, 0.0, k1, *no_samples, np.zeros(3, dtype=np.int64), 0))
+    step_chunk(
+        _chunk_args(model, 0.0, y, 1e-6, 0.0, k1, *no_samples, np.zeros(3, dtype=np.int64), 0)
+    )
 
 
 def _chunk_args(model: Model, t, y, h, t_end, k1, t_chunk, y_chunk, n_new, stats, budget) -> tuple:
     """The argument tuple of a compiled chunk call (stepping.step_loop)."""
     sol = model.scenario.solver
-    return (t, y, h, t_end, model.p, model.rtol, model.atol, sol.max_step, k1, t_chunk, y_chunk, n_new,
-            stats, budget, _energy_rtol(sol), L.N_CONTROLLED, sol.jacobian_reuse)
+    return (
+        t,
+        y,
+        h,
+        t_end,
+        model.p,
+        model.rtol,
+        model.atol,
+        sol.max_step,
+        k1,
+        t_chunk,
+        y_chunk,
+        n_new,
+        stats,
+        budget,
+        _energy_rtol(sol),
+        L.N_CONTROLLED,
+        sol.jacobian_reuse,
+    )
 
 
 def _energy_rtol(sol) -> float:
@@ -145,6 +167,7 @@ class _Run:
         self.status, self.why, self.stopped = STATUS_OK, "", False
         self.kept_t, self.kept_y = [], []
         self.window = None  # [t list, y list] while `resolve(..., keep=True)` collects samples
+        self.hold = None  # a list while emitted samples wait (averaging.py)
         self.extra = {}
         self.emit(t_out[:1], self.y[None, :].copy())
         self.done = 1  # samples of t_out already emitted
@@ -154,14 +177,16 @@ class _Run:
         evaluate(self.t, self.y, self.model.p, self.k1, EMPTY)
 
     def emit(self, t_s, y_s) -> None:
-        if self.sink is not None:
+        if self.window is not None:
+            self.window[0].append(t_s)
+            self.window[1].append(y_s)
+        if self.hold is not None:  # held back until an averaging jump's samples are out
+            self.hold.append((t_s, y_s))
+        elif self.sink is not None:
             self.sink(t_s, y_s)
         else:
             self.kept_t.append(t_s)
             self.kept_y.append(y_s)
-        if self.window is not None:
-            self.window[0].append(t_s)
-            self.window[1].append(y_s)
 
     @property
     def t_end(self) -> float:
@@ -169,7 +194,11 @@ class _Run:
 
     @property
     def finished(self) -> bool:
-        return self.stopped or self.status != STATUS_OK or self.t_end - self.t <= 1e-13 * max(1.0, self.t)
+        return (
+            self.stopped
+            or self.status != STATUS_OK
+            or self.t_end - self.t <= 1e-13 * max(1.0, self.t)
+        )
 
     def resolve(self, t_stop: float, progress=None, keep: bool = False) -> None:
         """Integrate from t to min(t_stop, the run's end) in chunks, emitting the samples; stops
@@ -186,11 +215,21 @@ class _Run:
             t_end = _chunk_end(self.t, sol.chunk, t_stop)
             # this chunk's samples only: memory is bounded by the chunk, not the run
             upto = int(np.searchsorted(self.t_out, t_end, side="right"))
-            t_chunk = self.t_out[self.done:upto]
+            t_chunk = self.t_out[self.done : upto]
             y_chunk = np.full((t_chunk.size, self.y.size), np.nan)
             self.t, self.h, n_new, self.status, self.why = _advance(
-                self.step_chunk, self.model, self.t, self.y, self.h, t_end, self.k1, t_chunk, y_chunk,
-                self.stats, self.t_end)
+                self.step_chunk,
+                self.model,
+                self.t,
+                self.y,
+                self.h,
+                t_end,
+                self.k1,
+                t_chunk,
+                y_chunk,
+                self.stats,
+                self.t_end,
+            )
             if n_new:
                 self.emit(t_chunk[:n_new], y_chunk[:n_new])
             self.done += n_new
@@ -209,11 +248,22 @@ class _Run:
         else:
             t_all, y_all = np.array([self.t]), self.y[None, :].copy()
         message = MESSAGES[self.status] + (self.why or f" (t = {self.t:.6g} s)")
-        return Integration(t_all, y_all, method, self.status, message, int(self.stats[0]) + 1,
-                           int(self.stats[1]), int(self.stats[2]), extra={"samples": self.done, **self.extra})
+        return Integration(
+            t_all,
+            y_all,
+            method,
+            self.status,
+            message,
+            int(self.stats[0]) + 1,
+            int(self.stats[1]),
+            int(self.stats[2]),
+            extra={"samples": self.done, **self.extra},
+        )
 
 
-def _integrate_compiled(model: Model, t_out: np.ndarray, progress, method: str, sink=None) -> Integration:
+def _integrate_compiled(
+    model: Model, t_out: np.ndarray, progress, method: str, sink=None
+) -> Integration:
     run = _Run(model, t_out, method, sink)
     if model.scenario.solver.averaging.enabled:
         from .averaging import integrate_averaged
@@ -233,8 +283,9 @@ def _advance(step_chunk, model, t, y, h, t_end, k1, t_chunk, y_chunk, stats, dur
     while True:
         used = int(stats[1] + stats[2])
         budget = sol.max_steps - used
-        args = _chunk_args(model, t, y, h, t_end, k1, t_chunk, y_chunk, n_new, stats,
-                           min(budget, WATCH_STEPS))
+        args = _chunk_args(
+            model, t, y, h, t_end, k1, t_chunk, y_chunk, n_new, stats, min(budget, WATCH_STEPS)
+        )
         t, h, n_new, status = step_chunk(args)
         used = int(stats[1] + stats[2])
         if status not in (STATUS_OK, STATUS_MAX_STEPS) or used >= sol.max_steps:
@@ -253,10 +304,12 @@ def _hopeless(t: float, used: int, duration: float, max_steps: int) -> str:
     projected = used * duration / t if t > 0 else float("inf")
     if projected <= max_steps:
         return ""
-    return (f": {used} steps reached only t = {t:.3g} s (mean step {t / used:.2g} s); at that rate the "
-            f"{duration:g} s run needs about {projected:.3g} steps, more than solver.max_steps = {max_steps} "
-            "(raise it if the rate will drop) — is the input far outside the model's range (a tiny mass "
-            "or inertia, a huge stiffness, tolerances too tight)?")
+    return (
+        f": {used} steps reached only t = {t:.3g} s (mean step {t / used:.2g} s); at that rate the "
+        f"{duration:g} s run needs about {projected:.3g} steps, more than solver.max_steps = {max_steps} "
+        "(raise it if the rate will drop) — is the input far outside the model's range (a tiny mass "
+        "or inertia, a huge stiffness, tolerances too tight)?"
+    )
 
 
 def _integrate_scipy(model: Model, t_out: np.ndarray, method: str) -> Integration:
@@ -269,8 +322,25 @@ def _integrate_scipy(model: Model, t_out: np.ndarray, method: str) -> Integratio
         return rhs(t, y, p)
 
     # scipy has one atol vector for all states: keep the quadratures loose
-    r = solve_ivp(fun, (0.0, t_out[-1]), model.y0, method=method, t_eval=t_out, rtol=sol.rtol,
-                  atol=model.atol, max_step=sol.max_step)
+    r = solve_ivp(
+        fun,
+        (0.0, t_out[-1]),
+        model.y0,
+        method=method,
+        t_eval=t_out,
+        rtol=sol.rtol,
+        atol=model.atol,
+        max_step=sol.max_step,
+    )
     status = STATUS_OK if r.status == 0 else STATUS_STEP_COLLAPSE
-    return Integration(r.t, r.y.T.copy(), method, status, r.message, int(r.nfev), -1, -1,
-                       extra={"njev": int(getattr(r, "njev", 0)), "nlu": int(getattr(r, "nlu", 0))})
+    return Integration(
+        r.t,
+        r.y.T.copy(),
+        method,
+        status,
+        r.message,
+        int(r.nfev),
+        -1,
+        -1,
+        extra={"njev": int(getattr(r, "njev", 0)), "nlu": int(getattr(r, "nlu", 0))},
+    )

@@ -4,6 +4,8 @@
     python benchmarks/bench_spindown.py --window 10        # shipped vs reference over the first 10 s
     python benchmarks/bench_spindown.py --window 10 --late # ... and over the last 10 s (two whole runs)
     python benchmarks/bench_spindown.py --window 10 --set solver.atol=1e-7  # ... and a candidate
+    python benchmarks/bench_spindown.py --whole --preset Pang2023-spindown-long --resolved
+        # the averaged preset whole, then resolved throughout, and compare_averaged.py's table
 
 Each run is a separate process (its peak memory is its own) that streams to a temporary
 results.nc as the CLI does. Speed is printed as simulated s per wall s and per CPU s (the
@@ -20,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -28,9 +31,18 @@ from pathlib import Path
 
 import numpy as np
 
-PRESET = "Pang2023-spindown"
+PRESET = "Pang2023-spindown"  # the default of --preset
 TARGET = 10.0  # simulated s per wall s (the issue)
-REFERENCE = {"solver.rtol": 1e-7, "solver.slip_atol": "3e-8 m/s", "solver.atol": 1e-9}
+REFERENCE = {
+    "solver.rtol": 1e-7,
+    "solver.slip_atol": "3e-8 m/s",
+    "solver.atol": 1e-9,
+    "solver.averaging.enabled": False,
+}
+RESOLVED = {
+    "solver.averaging.enabled": False,
+    "solver.max_steps": 10**9,
+}  # --resolved: the shipped tolerances, no averaging
 RPM = 30 / np.pi
 BOUNDS = {"speed": 0.02, "orbit": 0.02, "force": 0.05}
 
@@ -78,16 +90,19 @@ def _worker(spec: dict) -> dict:
     from rotordrop.scenario import load_scenario
     from rotordrop.simulate import simulate
 
+    preset = spec["preset"]
     simulate(
-        load_scenario(PRESET, {"drop.duration": 0.01, "solver.stream": False})
+        load_scenario(preset, {"drop.duration": 0.01, "solver.stream": False})
     )  # compile/load, untimed
     log = []
     _record_steps(log)
     sc = load_scenario(
-        PRESET,
+        preset,
         {**spec["overrides"], **({"drop.duration": spec["duration"]} if spec["duration"] else {})},
     )
     with tempfile.TemporaryDirectory() as tmp:
+        tmp = spec.get("keep") or tmp
+        Path(tmp).mkdir(parents=True, exist_ok=True)
         cpu0 = time.process_time()
         r = simulate(sc, stream_to=Path(tmp) / "results.nc")
         cpu = time.process_time() - cpu0
@@ -178,6 +193,14 @@ def _accuracy(shipped, ref, name="shipped"):
             )
 
 
+def _compare_resolved(averaged: Path, resolved: Path) -> None:
+    """compare_averaged.py's table of the two whole runs' files."""
+    import compare_averaged  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
+
+    print("\naccuracy: the shipped (averaged) run against the same run resolved throughout")
+    compare_averaged.main([str(averaged), str(resolved)])
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument(
@@ -196,6 +219,12 @@ def main(argv=None) -> int:
         metavar="KEY=VALUE",
         help="with --window: also run a candidate with these overrides (repeatable)",
     )
+    ap.add_argument("--preset", default=PRESET, help=f"the spin-down preset (default {PRESET})")
+    ap.add_argument(
+        "--resolved",
+        action="store_true",
+        help="with --whole: also the whole run resolved throughout (no averaging), compared",
+    )
     ap.add_argument("--json", metavar="PATH")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
@@ -207,9 +236,16 @@ def main(argv=None) -> int:
         f"{'run':<28} {'sim s':>9} {'wall s':>8} {'CPU s':>7} {'sim/wall':>9} {'sim/CPU':>9} {'target':>6} "
         f"{'met':>4} {'steps':>9} {'steps/s':>9} {'RSS MB':>8}"
     )
+    keep = Path(tempfile.mkdtemp())
+    whole = {"preset": args.preset, "duration": None, "windows": {}}
     if args.whole:
         print("whole spin-down ...", file=sys.stderr, flush=True)
-        rows["whole"] = _run({"overrides": {}, "duration": None, "figures": True, "windows": {}})
+        rows["whole"] = _run({**whole, "overrides": {}, "figures": True, "keep": str(keep / "a")})
+    if args.whole and args.resolved:
+        print("whole spin-down, resolved ...", file=sys.stderr, flush=True)
+        rows["resolved"] = _run(
+            {**whole, "overrides": RESOLVED, "figures": False, "keep": str(keep / "r")}
+        )
     if args.window:
         w = args.window
         windows = {"first": (0.0, w)} | ({"late": (-w, w)} if args.late else {})
@@ -225,18 +261,22 @@ def main(argv=None) -> int:
             )
             rows[name] = _run(
                 {
+                    "preset": args.preset,
                     "overrides": overrides,
                     "duration": None if args.late else w,
                     "figures": False,
                     "windows": windows,
                 }
             )
-    print(f"{PRESET}: 20 000 -> 1 000 r/min, brake -5 N m + windage; streamed output, 1 kHz")
+    print(f"{args.preset}: 20 000 -> 1 000 r/min, brake + windage; streamed output, 1 kHz")
     print(header)
     for name, r in rows.items():
         print(_speed_row(name, r))
     if "whole" in rows:
         _where_steps_go(rows["whole"]["step_log"])
+    if "resolved" in rows:
+        _compare_resolved(keep / "a" / "results.nc", keep / "r" / "results.nc")
+    shutil.rmtree(keep, ignore_errors=True)
     if "reference" in rows:
         _accuracy(rows["shipped"], rows["reference"])
     if "candidate" in rows:

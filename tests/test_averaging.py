@@ -39,6 +39,23 @@ def test_a_burst_is_steady_when_its_losses_agree_in_both_halves():
     assert _burst(_rates(), _rates(drive=-9e3)).steady(0.03)
 
 
+def _whirling_burst(whirl_over_spin, spin=400.0, radius=2e-4, n=200):
+    """A burst of a rotor whose centre orbits at `whirl_over_spin` × its spin."""
+    t = np.linspace(0.0, 0.2, n)
+    ys = np.zeros((n, L.N_STATES))
+    w = whirl_over_spin * spin
+    ys[:, L.X], ys[:, L.Y] = radius * np.cos(w * t), radius * np.sin(w * t)
+    ys[:, L.VX], ys[:, L.VY] = -radius * w * np.sin(w * t), radius * w * np.cos(w * t)
+    ys[:, L.OMEGA] = spin
+    return Burst((0.0, 0.1, 0.2), (ys[0], ys[n // 2], ys[-1]), t, ys)
+
+
+def test_a_whirl_at_the_spins_rate_is_locked():
+    assert _whirling_burst(1.0).locked and _whirling_burst(0.97).locked
+    assert not _whirling_burst(0.9).locked and not _whirling_burst(0.3).locked
+    assert not _whirling_burst(-1.0).locked  # backward
+
+
 def test_the_jump_scales_the_spins_so_the_energy_audit_closes():
     model = build_model(load_scenario("Pang2023-spindown"))
     y = model.y0.copy()

@@ -14,8 +14,9 @@ transient (up to `solver.averaging.start`), then alternates:
 4. **jump** by Δ ≤ `max_jump`, with the spin changing by at most `speed_step`: the flows advance
    at their rates at the jump's mid speed (linear in the speed through the last two steady
    bursts, a second-order projection), and the spins — rotor and inner rings together, the
-   ratio the burst measured — are scaled by the factor that keeps the energy audit where the
-   burst left it (kinetic + potential + dissipated − work unchanged). The run goes on from the
+   ratio the burst measured; in a whirl locked to the spin also the lateral velocities — are
+   scaled by the factor that keeps the energy audit where the burst left it (kinetic +
+   potential + dissipated − work unchanged). The run goes on from the
    burst's last state so scaled.
 
 The output samples inside a jump replay a burst's samples, period after period — its first half
@@ -38,6 +39,13 @@ from .kernel import energy_audit
 FLOWS = np.arange(L.Q0, L.N_STATES)  # the integrated flows: dissipated energies, external work
 DISSIPATED = np.array([*range(L.Q0, L.Q0 + L.N_BEARINGS * L.NQB), L.D_DRAG]) - L.Q0  # within FLOWS
 SPINS = np.array([L.OMEGA, *(L.S0 + b * L.NSB + L.WB for b in range(L.N_BEARINGS))])
+#: the lateral velocities (rotor, inner rings, housings): scaled with the spins in a whirl locked
+#: to the spin, whose rate is the spin's
+LATERAL = np.array(
+    [L.VX, L.VY, L.WX, L.WY]
+    + [L.S0 + b * L.NSB + k for b in range(L.N_BEARINGS) for k in (L.VXB, L.VYB, L.VXH, L.VYH)]
+)
+LOCKED = 0.05  # a whirl within this (relative) of the spin's rate is locked to it
 #: the groups of flows held to steadiness (rows, over FLOWS): each bearing's losses, the drag
 HEAT = np.zeros((L.N_BEARINGS + 1, FLOWS.size))
 for _b in range(L.N_BEARINGS):
@@ -65,6 +73,19 @@ class Burst:
     @property
     def deceleration(self) -> float:
         return (self.y[2][L.OMEGA] - self.y[0][L.OMEGA]) / (self.t[2] - self.t[0])
+
+    @property
+    def locked(self) -> bool:
+        """Whether the rotor whirls at its spin's rate (within LOCKED): the mean angular rate of
+        its centre's orbit, or of its tilt where the centre barely moves."""
+        x, y, vx, vy = (self.ys[:, k] for k in (L.X, L.Y, L.VX, L.VY))
+        if np.mean(np.hypot(x, y)) < 1e-7:
+            x, y, vx, vy = (self.ys[:, k] for k in (L.THX, L.THY, L.WX, L.WY))
+        r2 = x * x + y * y
+        if not self.ts.size or not np.all(r2 > 0):
+            return False
+        rate = np.mean((x * vy - y * vx) / r2)
+        return abs(rate / self.speed - 1.0) < LOCKED
 
     def steady(self, tol: float) -> bool:
         """Each bearing's losses (its heat) and the drag agree in the two halves within `tol` of
@@ -109,10 +130,9 @@ def _measure(run, length: float, progress) -> Burst | None:
     run.resolve(t0 + 0.5 * length, progress, keep=True)
     tm, ym = run.t, run.y.copy()
     run.resolve(t0 + length, progress, keep=True)
+    (ts, ys), run.window = run.window, None
     if run.finished:
         return None
-    ts, ys = run.window
-    run.window = None
     empty = (np.empty(0), np.empty((0, run.y.size)))
     ts, ys = (np.concatenate(ts), np.concatenate(ys)) if ts else empty
     return Burst((t0, tm, run.t), (y0, ym, run.y.copy()), ts, ys)
@@ -149,18 +169,19 @@ def _jump(run, history: list[Burst], dt: float) -> Projection:
     work = (np.empty_like(y1), np.zeros(L.N_OBS))
     target = energy_audit(t1, y1, run.model.p, *work)[0]
     mid = y1[L.OMEGA] + 0.5 * burst.deceleration * dt
+    scaled = np.concatenate([SPINS, LATERAL]) if burst.locked else SPINS
     for _ in range(2):  # the rates at the mid speed, which depends on the scale
         flows = y1[FLOWS] + _rates_at(history, mid) * dt
-        scale = _spin_scale(run.model.p, t1 + dt, y1, flows, target, work)
+        scale = _spin_scale(run.model.p, t1 + dt, y1, flows, target, work, scaled)
         mid = 0.5 * (1.0 + scale) * y1[L.OMEGA]
-    plan = Projection(t1, dt, y1, scale, flows, burst)
+    plan = Projection(t1, dt, y1, scale, flows, burst, scaled)
     upto = int(np.searchsorted(run.t_out, t1 + dt, side="right"))
     ts = run.t_out[run.done : upto]
     plan.second = ts[ts > t1 + 0.5 * dt]
     plan.replay(run, ts[ts <= t1 + 0.5 * dt], burst)
     run.done = upto
     run.hold = []
-    run.y[SPINS] *= scale
+    run.y[scaled] *= scale
     run.y[FLOWS] = flows
     run.t = t1 + dt
     run.refresh()
@@ -170,14 +191,15 @@ def _jump(run, history: list[Burst], dt: float) -> Projection:
     return plan
 
 
-def _spin_scale(p, t, y1, flows, target, work) -> float:
-    """The factor s on the spins (rotor and rings) for which the energy audit of y1 with the
-    flows advanced is `target` again; the spins' kinetic energy goes as s², Newton in s²."""
+def _spin_scale(p, t, y1, flows, target, work, scaled=SPINS) -> float:
+    """The factor s on the states `scaled` (the spins of rotor and rings; in a locked whirl also
+    the lateral velocities) for which the energy audit of y1 with the flows advanced is `target`
+    again; their kinetic energy goes as s², Newton in s²."""
     y = y1.copy()
     y[FLOWS] = flows
 
     def miss(u):
-        y[SPINS] = y1[SPINS] * math.sqrt(max(u, 0.0))
+        y[scaled] = y1[scaled] * math.sqrt(max(u, 0.0))
         return energy_audit(t, y, p, *work)[0] - target
 
     u = 1.0
@@ -198,7 +220,8 @@ class Projection:
     scale: float
     flows: np.ndarray
     before: Burst
-    second: np.ndarray = None  # the output times of its second half, replayed by `finish`
+    scaled: np.ndarray  # the states scaled with the spin (_spin_scale)
+    second: np.ndarray | None = None  # the output times of its second half, replayed by `finish`
 
     def replay(self, run, ts: np.ndarray, burst: Burst) -> None:
         """Emit samples at the times ts inside the jump: `burst`'s samples period after period,
@@ -214,7 +237,7 @@ class Projection:
         speed_now = y1[L.OMEGA] * np.sqrt(1.0 + (self.scale**2 - 1.0) * frac)
         trend = (burst.y[0][L.OMEGA], burst.y[2][L.OMEGA])
         speed_then = np.interp(burst.ts[idx], (t0, burst.t[2]), trend)
-        ys[:, SPINS] *= (speed_now / speed_then)[:, None]
+        ys[:, self.scaled] *= (speed_now / speed_then)[:, None]
         ys[:, FLOWS] = y1[FLOWS] + (self.flows - y1[FLOWS]) * frac[:, None]
         run.emit(ts, ys)
 

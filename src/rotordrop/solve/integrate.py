@@ -228,7 +228,7 @@ class _Run:
                 t_chunk,
                 y_chunk,
                 self.stats,
-                self.t_end,
+                None if sol.averaging.enabled else self.t_end,
             )
             if n_new:
                 self.emit(t_chunk[:n_new], y_chunk[:n_new])
@@ -297,9 +297,10 @@ def _advance(step_chunk, model, t, y, h, t_end, k1, t_chunk, y_chunk, stats, dur
             return t, h, n_new, status, ""
 
 
-def _hopeless(t: float, used: int, duration: float, max_steps: int) -> str:
-    """Why the run cannot finish within max_steps at its rate so far, or "" (keep going)."""
-    if used < WATCH_MIN:
+def _hopeless(t: float, used: int, duration: float | None, max_steps: int) -> str:
+    """Why the run cannot finish within max_steps at its rate so far, or "" (keep going). No
+    projection without a duration (an averaged run: its steps do not scale with its time)."""
+    if used < WATCH_MIN or duration is None:
         return ""
     projected = used * duration / t if t > 0 else float("inf")
     if projected <= max_steps:

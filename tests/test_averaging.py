@@ -109,3 +109,4 @@ def test_an_averaged_spindown_follows_the_resolved_one(short_spindowns):
 def test_averaging_is_off_by_default():
     assert not load_scenario("Pang2023").solver.averaging.enabled
     assert not load_scenario("Pang2023-spindown").solver.averaging.enabled
+    assert load_scenario("Pang2023-spindown-long").solver.averaging.enabled

@@ -31,6 +31,18 @@ def test_spindown_preset_reaches_the_stop_speed_before_its_cap():
     assert 40 < t < 0.6 * d.duration
 
 
+def test_long_spindown_preset_is_averaged_and_stops_before_its_cap():
+    sc = load_scenario("Pang2023-spindown-long")
+    d = sc.drop
+    assert sc.solver.averaging.enabled and sc.solver.stream
+    assert d.stop_speed == pytest.approx(1000 * math.pi / 30)
+    t = _brake_time(
+        sc.rotor.polar_inertia, -d.drive_torque, d.drag_coefficient, d.speed, d.stop_speed
+    )
+    # brake and windage alone: 441 s (the bearings' drag shortens it to the measured 367 s)
+    assert 400 < t < 0.5 * d.duration
+
+
 def _whirling(n=3001, rate=1e3, seed=0):
     """A rotor whirling forward at 0.24 × its spin on the bore, slowing linearly; one pressure spike."""
     sc = load_scenario("Pang2023-coastdown")

@@ -385,7 +385,8 @@ class Averaging(_Model):
     settle_revolutions: Annotated[Number, NonNegative, Plausible(0.0, 1e4)] = Field(
         5.0, description="revolutions resolved after each jump before the next burst is measured")
     speed_step: Annotated[Number, Positive, Plausible(1e-4, 0.5)] = Field(
-        0.05, description="largest relative change of the spin speed in one jump")
+        0.05, description="largest relative change of the spin speed in one jump (half of it in a "
+        "whirl locked to the spin, whose forces go as the spin squared)")
     max_jump: Annotated[Time, Positive, Plausible(1e-3, 1e4)] = Field(
         2.0, description="longest jump (s)")
     steady_tol: Annotated[Number, Positive, Plausible(1e-4, 0.5)] = Field(

@@ -11,7 +11,8 @@ transient (up to `solver.averaging.start`), then alternates:
 3. **steady?** each bearing's losses (its heat) and the drag agree in the two halves within
    `steady_tol` of the burst's dissipated power. If not (a transient: a whirl setting in or changing), nothing is
    projected and the run stays resolved burst after burst until it is steady again;
-4. **jump** by Δ ≤ `max_jump`, with the spin changing by at most `speed_step`: the flows advance
+4. **jump** by Δ ≤ `max_jump`, with the spin changing by at most `speed_step` (half of it in a
+   whirl locked to the spin, whose forces go as Ω²), after two steady bursts in a row: the flows advance
    at their rates at the jump's mid speed (linear in the speed through the last two steady
    bursts, a second-order projection), and the spins — rotor and inner rings together, the
    ratio the burst measured; in a whirl locked to the spin also the lateral velocities — are
@@ -115,7 +116,7 @@ def integrate_averaged(run, progress=None) -> None:
             history.clear()
             continue
         history = [*history[-1:], burst]
-        dt = _jump_length(run, burst, avg)
+        dt = _jump_length(run, burst, avg) if len(history) == 2 else 0.0
         if dt > 0:
             pending = _jump(run, history, dt)
             if progress is not None:
@@ -139,12 +140,14 @@ def _measure(run, length: float, progress) -> Burst | None:
 
 
 def _jump_length(run, burst: Burst, avg) -> float:
-    """Δ: at most max_jump and the run's end, the spin changing by at most speed_step; 0 (no
-    jump) where the run would reach drop.stop_speed within it and a burst: resolve to the end."""
+    """Δ: at most max_jump and the run's end, the spin changing by at most speed_step — half of
+    it in a whirl locked to the spin, whose forces (m r Ω²) change twice as fast; 0 (no jump)
+    where the run would reach drop.stop_speed within it and a burst: resolve to the end."""
     dt = min(avg.max_jump, run.t_end - run.t)
     omega, rate = abs(run.y[L.OMEGA]), burst.deceleration * math.copysign(1.0, run.y[L.OMEGA])
     if rate < 0:
-        dt = min(dt, avg.speed_step * omega / -rate)
+        step = avg.speed_step / (2.0 if burst.locked else 1.0)
+        dt = min(dt, step * omega / -rate)
         stop = run.model.scenario.drop.stop_speed
         if stop > 0 and (omega - stop) / -rate <= dt + (burst.t[2] - burst.t[0]):
             return 0.0

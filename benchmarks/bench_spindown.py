@@ -4,6 +4,7 @@
     python benchmarks/bench_spindown.py --window 10        # shipped vs reference over the first 10 s
     python benchmarks/bench_spindown.py --window 10 --late # ... and over the last 10 s (two whole runs)
     python benchmarks/bench_spindown.py --window 10 --set solver.atol=1e-7  # ... and a candidate
+    python benchmarks/bench_spindown.py --whole --set solver.averaging.enabled=true  # averaged
     python benchmarks/bench_spindown.py --whole --preset Pang2023-spindown-long --resolved
         # the averaged preset whole, then resolved throughout, and compare_averaged.py's table
 
@@ -217,7 +218,8 @@ def main(argv=None) -> int:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="with --window: also run a candidate with these overrides (repeatable)",
+        help="with --window: also run a candidate with these overrides; with --whole alone: the "
+        "whole run's overrides (repeatable)",
     )
     ap.add_argument("--preset", default=PRESET, help=f"the spin-down preset (default {PRESET})")
     ap.add_argument(
@@ -240,7 +242,10 @@ def main(argv=None) -> int:
     whole = {"preset": args.preset, "duration": None, "windows": {}}
     if args.whole:
         print("whole spin-down ...", file=sys.stderr, flush=True)
-        rows["whole"] = _run({**whole, "overrides": {}, "figures": True, "keep": str(keep / "a")})
+        overrides = {} if args.window else dict(kv.split("=", 1) for kv in args.set)
+        rows["whole"] = _run(
+            {**whole, "overrides": overrides, "figures": True, "keep": str(keep / "a")}
+        )
     if args.whole and args.resolved:
         print("whole spin-down, resolved ...", file=sys.stderr, flush=True)
         rows["resolved"] = _run(

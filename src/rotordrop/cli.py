@@ -379,7 +379,7 @@ def assess(
     check: bool = typer.Option(False, "--check", help="exit 3 unless the ensemble passes"),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="show the cases-done bar"),
 ):
-    """Run an ensemble of drops over what nobody controls ([uncertainty]: phases, friction) and
+    """Run an ensemble of drops over what nobody controls (\\[uncertainty]: phases, friction) and
     report every check as median, P95 [CI], worst and P(exceed) [CI], with the ensemble verdict.
     Rerunning the same command reuses the finished drops (docs/assessment.md, the spread).
 

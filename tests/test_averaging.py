@@ -7,7 +7,7 @@ import pytest
 from rotordrop.scenario import load_scenario
 from rotordrop.simulate import build_model, simulate
 from rotordrop.solve import layout as L
-from rotordrop.solve.averaging import FLOWS, Burst, _spin_scale
+from rotordrop.solve.averaging import FLOWS, Burst, _next_burst, _spin_scale
 from rotordrop.solve.kernel import energy_audit
 
 
@@ -30,7 +30,8 @@ def _rates(upper_support=300.0, drag=600.0, drive=-1e4):
 
 
 def test_a_burst_is_steady_when_its_losses_agree_in_both_halves():
-    assert _burst(_rates(), _rates()).steady(0.03)
+    assert _burst(_rates(), _rates()).unsteadiness() == 0.0
+    assert _burst(_rates(), _rates(upper_support=320.0)).unsteadiness() == pytest.approx(20 / 1010)
     # the upper bearing's losses up by 5 % of the ~1 kW dissipated: a transient
     assert not _burst(_rates(), _rates(upper_support=350.0)).steady(0.03)
     assert _burst(_rates(), _rates(upper_support=320.0)).steady(0.03)
@@ -39,7 +40,7 @@ def test_a_burst_is_steady_when_its_losses_agree_in_both_halves():
     assert _burst(_rates(), _rates(drive=-9e3)).steady(0.03)
 
 
-def _whirling_burst(whirl_over_spin, spin=400.0, radius=2e-4, n=200):
+def _whirling_burst(whirl_over_spin, spin=400.0, radius=2e-4, n=201):
     """A burst of a rotor whose centre orbits at `whirl_over_spin` × its spin."""
     t = np.linspace(0.0, 0.2, n)
     ys = np.zeros((n, L.N_STATES))
@@ -47,6 +48,7 @@ def _whirling_burst(whirl_over_spin, spin=400.0, radius=2e-4, n=200):
     ys[:, L.X], ys[:, L.Y] = radius * np.cos(w * t), radius * np.sin(w * t)
     ys[:, L.VX], ys[:, L.VY] = -radius * w * np.sin(w * t), radius * w * np.cos(w * t)
     ys[:, L.OMEGA] = spin
+    ys[:, FLOWS] = t[:, None] * _rates()  # steady losses
     return Burst((0.0, 0.1, 0.2), (ys[0], ys[n // 2], ys[-1]), t, ys)
 
 
@@ -54,6 +56,19 @@ def test_a_whirl_at_the_spins_rate_is_locked():
     assert _whirling_burst(1.0).locked and _whirling_burst(0.97).locked
     assert not _whirling_burst(0.9).locked and not _whirling_burst(0.3).locked
     assert not _whirling_burst(-1.0).locked  # backward
+
+
+def test_bursts_shorten_only_in_a_locked_and_far_steadier_whirl():
+    avg = load_scenario("Pang2023-spindown-long").solver.averaging  # 20 revolutions, 3 %
+    locked, free = _whirling_burst(1.0), _whirling_burst(0.3)
+    assert _next_burst(20.0, locked, avg) == 10.0 and _next_burst(10.0, locked, avg) == 5.0
+    assert _next_burst(5.0, locked, avg) == 5.0  # at least a quarter
+    assert _next_burst(5.0, free, avg) == 20.0  # a free whirl: the full length
+    unsteady = _whirling_burst(1.0)
+    unsteady.y = (unsteady.y[0], unsteady.y[1], unsteady.y[1].copy())
+    unsteady.y[2][FLOWS] += 0.1 * _rates(upper_support=320.0)
+    assert 0.25 * avg.steady_tol < unsteady.unsteadiness() <= avg.steady_tol
+    assert _next_burst(5.0, unsteady, avg) == 20.0  # steady, but not by the margin
 
 
 def test_the_jump_scales_the_spins_so_the_energy_audit_closes():

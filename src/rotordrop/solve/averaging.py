@@ -88,12 +88,17 @@ class Burst:
         rate = np.mean((x * vy - y * vx) / r2)
         return abs(rate / self.speed - 1.0) < LOCKED
 
-    def steady(self, tol: float) -> bool:
-        """Each bearing's losses (its heat) and the drag agree in the two halves within `tol` of
-        the burst's dissipated power. Not the external work: the drive's is prescribed."""
+    def unsteadiness(self) -> float:
+        """The largest difference between its two halves of a bearing's losses (its heat) or the
+        drag, as a share of the burst's dissipated power. Not the external work: the drive's is
+        prescribed."""
         first, second = self.rates(0, 1), self.rates(1, 2)
         power = abs(self.rates()[DISSIPATED].sum())
-        return bool(np.all(abs(HEAT @ (first - second)) <= tol * power))
+        return float(np.max(abs(HEAT @ (first - second)))) / power if power > 0 else math.inf
+
+    def steady(self, tol: float) -> bool:
+        """Whether its unsteadiness is within `tol`."""
+        return self.unsteadiness() <= tol
 
 
 def integrate_averaged(run, progress=None) -> None:
@@ -102,16 +107,18 @@ def integrate_averaged(run, progress=None) -> None:
     run.extra.update(jumps=0, averaged_s=0.0, averaged_intervals=[])
     history: list[Burst] = []  # the last steady bursts in a row (at most two)
     pending = None  # the second half of the last jump, replayed from the burst after it
+    revolutions = avg.revolutions  # of the next burst: shorter in a locked, far steadier whirl
     run.resolve(avg.start, progress)
     while not run.finished:
         period = 2 * math.pi / max(abs(run.y[L.OMEGA]), 1e-3)
         run.resolve(run.t + avg.settle_revolutions * period, progress)
-        burst = _measure(run, avg.revolutions * period, progress)
+        burst = _measure(run, revolutions * period, progress)
         if pending is not None:
             pending.finish(run, burst)
             pending = None
         if burst is None:
             break
+        revolutions = _next_burst(revolutions, burst, avg)
         if not burst.steady(avg.steady_tol):
             history.clear()
             continue
@@ -123,6 +130,15 @@ def integrate_averaged(run, progress=None) -> None:
                 progress(run.t)
     if pending is not None:
         pending.finish(run, None)
+
+
+def _next_burst(revolutions: float, burst: Burst, avg) -> float:
+    """The next burst's length in revolutions: halved (down to a quarter of
+    `averaging.revolutions`) after a burst of a whirl locked to the spin four times steadier than
+    `steady_tol` asks; back to `averaging.revolutions` otherwise."""
+    if burst.locked and burst.unsteadiness() <= 0.25 * avg.steady_tol:
+        return max(0.5 * revolutions, 0.25 * avg.revolutions)
+    return avg.revolutions
 
 
 def _measure(run, length: float, progress) -> Burst | None:

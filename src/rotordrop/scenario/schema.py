@@ -381,7 +381,9 @@ class Averaging(_Model):
     start: Annotated[Time, NonNegative, Plausible(0.0, 1e4)] = Field(
         1.0, description="resolve everything before this time (s): the drop and its transient")
     revolutions: Annotated[Number, Positive, Plausible(1.0, 1e4)] = Field(
-        20.0, description="length of a measured burst, in revolutions of the rotor")
+        20.0, description="length of a measured burst, in revolutions of the rotor (halved burst "
+        "by burst, down to a quarter, while a whirl locked to the spin is four times steadier "
+        "than steady_tol asks)")
     settle_revolutions: Annotated[Number, NonNegative, Plausible(0.0, 1e4)] = Field(
         5.0, description="revolutions resolved after each jump before the next burst is measured")
     speed_step: Annotated[Number, Positive, Plausible(1e-4, 0.5)] = Field(

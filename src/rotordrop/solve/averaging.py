@@ -5,26 +5,28 @@ is the spin, the losses and the heat they make. `integrate_averaged` resolves th
 transient (up to `solver.averaging.start`), then alternates:
 
 1. **settle**: `settle_revolutions` resolved, so the fast states follow the last jump;
-2. **burst**: `revolutions` resolved and measured in two halves: the rate of every integrated
-   flow (each bearing's contact, friction and support losses, the drag, the work of the drive,
-   unbalance and ball trains) from the flows' states, which are exact integrals;
+2. **burst**: `revolutions` resolved (halved burst by burst, down to a quarter, while a whirl
+   locked to the spin stays four times steadier than asked) and measured in two halves: the
+   rate of every integrated flow (each bearing's contact, friction and support losses, the drag,
+   the work of the drive, unbalance and ball trains) from the flows' states, exact integrals;
 3. **steady?** each bearing's losses (its heat) and the drag agree in the two halves within
-   `steady_tol` of the burst's dissipated power. If not (a transient: a whirl setting in or changing), nothing is
-   projected and the run stays resolved burst after burst until it is steady again;
-4. **jump** by Δ ≤ `max_jump`, with the spin changing by at most `speed_step` (half of it in a
-   whirl locked to the spin, whose forces go as Ω²), after two steady bursts in a row: the flows advance
-   at their rates at the jump's mid speed (linear in the speed through the last two steady
-   bursts, a second-order projection), and the spins — rotor and inner rings together, the
-   ratio the burst measured; in a whirl locked to the spin also the lateral velocities — are
+   `steady_tol` of the burst's dissipated power. If not (a transient: a whirl setting in or
+   changing), nothing is projected and the run stays resolved burst after burst until it is
+   steady again;
+4. **jump**, after two steady bursts in a row, by Δ ≤ `max_jump` with the spin changing by at
+   most `speed_step` (half of it in a whirl locked to the spin, whose forces go as Ω²). The
+   flows advance at their rates at the jump's mid speed (linear in the speed through the two
+   bursts: a second-order projection). The spins — rotor and inner rings together, in the ratio
+   the burst measured, and in a whirl locked to the spin also the lateral velocities — are
    scaled by the factor that keeps the energy audit where the burst left it (kinetic +
-   potential + dissipated − work unchanged). The run goes on from the
-   burst's last state so scaled.
+   potential + dissipated − work unchanged). The run goes on from the burst's last state so
+   scaled.
 
-The output samples inside a jump replay a burst's samples, period after period — its first half
-the burst before it, its second half the burst after it — with the spins following the
-projected speed and the flows rising linearly: forces, orbits, whirl
-regime, ball loads and stress cycles are the burst's, temperatures come from the projected
-heat (docs/coastdown.md, "Whirl-cycle averaging"). The jumps are listed in the result (`averaged_intervals`).
+The output samples inside a jump replay a burst's samples period after period (its first half
+the burst before it, its second half the burst after it), with the spins following the
+projected speed and the flows rising linearly: forces, orbits, whirl regime, ball loads and
+stress cycles are the burst's, temperatures come from the projected heat (docs/coastdown.md,
+"Whirl-cycle averaging"). The jumps are listed in the result (`averaged_intervals`).
 """
 
 from __future__ import annotations

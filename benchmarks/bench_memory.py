@@ -112,20 +112,22 @@ def _worker(work: Path, stage: str) -> None:
     import h5py
     import xarray as xr
 
+    from rotordrop import simulate
     from rotordrop.analysis.status import summarize_run
     from rotordrop.scenario import load_scenario
     from rotordrop.simulate import _assessment, _NetCDFStream
 
+    cache = getattr(simulate, "H5_CACHE", {})  # the stream's HDF5 chunk cache (none before)
     out = {"imports_MB": _rss_mb()}
     t0 = time.perf_counter()
     if stage == "derive":  # the end of _integrate_streamed: the verdict's variables appended
-        with h5py.File(work, "r+") as h5, h5netcdf.File(h5, "r+") as f:
+        with h5py.File(work, "r+", **cache) as h5, h5netcdf.File(h5, "r+") as f:
             scenario = load_scenario(tomllib.loads(str(f.attrs["scenario_toml"])))
             stream = _NetCDFStream.__new__(_NetCDFStream)  # the open stream, at the run's end
             stream.h5, stream.file, stream.n = h5, f, f.dimensions["time"].size
             stream.append_verdict(scenario)
     else:
-        ds = xr.open_dataset(work, engine="h5netcdf")
+        ds = xr.open_dataset(work, engine="h5netcdf", driver_kwds=cache or None)
         scenario = load_scenario(tomllib.loads(str(ds.attrs["scenario_toml"])))
         if stage == "summary":
             summary = summarize_run(ds)

@@ -313,6 +313,20 @@ OUTPUTS: tuple[Output, ...] = (
 BY_NAME: dict[str, Output] = {o.name: o for o in OUTPUTS}
 
 
+def _coordinates(coords: dict):
+    """`coords` as xarray Coordinates: one taken from a dataset (a DataArray) keeps its index,
+    or its lack of one (the lazily read time of a streamed run has none, so that no copy of the
+    whole series is made: docs/coastdown.md, "Memory"); plain values get xarray's default."""
+    import xarray as xr
+
+    merged = xr.Dataset()
+    for key, value in coords.items():
+        merged = merged.assign_coords(
+            value.coords if isinstance(value, xr.DataArray) and value.name == key else {key: value}
+        )
+    return merged.coords
+
+
 def data_array(name: str, data, coords: dict, **attrs):
     """Result variable `name` holding `data` (laid out in the registry's dims), with its units,
     long name and any further `attrs` (the verdict modules' `derive`, rotordrop.assess)."""
@@ -322,7 +336,7 @@ def data_array(name: str, data, coords: dict, **attrs):
     return xr.DataArray(
         data,
         dims=o.dims,
-        coords=coords,
+        coords=_coordinates(coords),
         name=name,
         attrs={"units": o.units, "long_name": o.long_name, **attrs},
     )

@@ -281,7 +281,7 @@ def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None
         ds = ds.assign(verdict.derive(ds, scenario))
     else:
         run = _integrate_streamed(model, bar, Path(stream_to))
-        ds = xr.open_dataset(stream_to, engine="h5netcdf")
+        ds = xr.open_dataset(stream_to, engine="h5netcdf", driver_kwds=H5_CACHE)
     summary = summarize_run(ds)
     summary["assessment"] = _assessment(ds, scenario, summary)
     result = Result(ds, summary, model, streamed_to=None if stream_to is None else Path(stream_to))
@@ -319,6 +319,13 @@ def expected_output_bytes(scenario: Scenario, figures: bool = True) -> int:
     if scenario.solver.store_ball_loads:
         columns += L.N_BEARINGS * L.MAX_BALLS
     return int(1.1 * 8 * n * columns) + (3_000_000 if figures else 0) + 1_000_000
+
+
+#: HDF5's chunk cache per dataset of a streamed results.nc: a few of its ~8 kB chunks (the one
+#: a block of samples ends in stays cached for the next block). HDF5 2.0's default, 8 MiB per
+#: dataset, fills as a long run is written or read and held 370 MB more for the ~50 variables
+#: (docs/coastdown.md, "Memory").
+H5_CACHE = {"rdcc_nbytes": 64 * 1024}
 
 
 class _NetCDFStream:
@@ -360,7 +367,7 @@ class _NetCDFStream:
             check_not_open(self.path)
             check_free_space(directory, expected_output_bytes(self.model.scenario, figures=False))
         self.path.unlink(missing_ok=True)  # never truncate a file another program may be reading
-        self.h5 = self._closing.enter_context(h5py.File(self.path, "w", track_order=True))
+        self.h5 = self._closing.enter_context(h5py.File(self.path, "w", track_order=True, **H5_CACHE))
         self.file = self._closing.enter_context(h5netcdf.File(self.h5, "w"))
         self.file.attrs["complete"] = 0
         self._sync()
@@ -445,15 +452,22 @@ class _NetCDFStream:
     def dataset(self) -> xr.Dataset:
         """The samples written so far as a lazy (dask) Dataset over the open file's HDF5
         datasets, dims from the output registry (xarray's reader of a file open for writing
-        takes seconds: it sizes every dimension for every variable)."""
+        takes seconds: it sizes every dimension for every variable). The time coordinate is
+        lazy too and has no index: an index would hold the whole series in memory, and every
+        derived variable a copy of it (docs/coastdown.md, "Memory")."""
         import dask.array as da
 
         h5 = self.h5
-        coords = {"time": ("time", h5["time"][...]), "bearing": ("bearing", list(L.BEARING_NAMES))}
+
+        def lazy(name):
+            return da.from_array(h5[name], chunks=self._chunks(h5[name]))
+
+        coords = {"bearing": ("bearing", list(L.BEARING_NAMES))}
         if "ball" in h5:
             coords["ball"] = ("ball", h5["ball"][...])
-        data = {name: (BY_NAME[name].dims, da.from_array(h5[name], chunks=self._chunks(h5[name])))
-                for name in h5 if name in BY_NAME}
+        coords = xr.Coordinates(coords).assign(
+            xr.Coordinates({"time": ("time", lazy("time"))}, indexes={}))
+        data = {name: (BY_NAME[name].dims, lazy(name)) for name in h5 if name in BY_NAME}
         return xr.Dataset(data, coords=coords)
 
     def _chunks(self, dataset) -> tuple:

@@ -83,7 +83,8 @@ def derive(ds, scenario) -> dict[str, xr.DataArray]:
         e = ds[f"friction_energy_{kind}" if split else "friction_energy"].transpose(
             "time", "bearing"
         )
-        work = (e - e.isel(time=0)) / _per_bearing(ds, [m or 1.0 for m in mu])  # sliding_work
+        # sliding_work (dropping the first sample's time: no coordinate to compare)
+        work = (e - e.isel(time=0, drop=True)) / _per_bearing(ds, [m or 1.0 for m in mu])
         depth = xr.where(worn, k * work / (h * _per_bearing(ds, area[kind])), 0.0)  # archard_depth
         name = f"wear_depth_{kind}"
         out[name] = data_array(

@@ -25,11 +25,47 @@ def test_streamed_results_equal_the_in_memory_ones(tmp_path, monkeypatch):
     assert on_disk.axial_force.attrs["units"] == "N"
 
 
+def test_streamed_derive_holds_no_whole_series(tmp_path, monkeypatch):
+    """The end of a streamed run derives the verdict's variables from the file with HDF5's
+    chunk cache limited and a lazy time without an index, so neither a cache that fills with
+    the run nor a copy of the time per variable is held (docs/coastdown.md, "Memory"); the
+    variables equal the in-memory run's."""
+    import rotordrop.simulate as sim
+
+    monkeypatch.setattr(sim._NetCDFStream, "FLUSH_SAMPLES", 97)
+    seen = {}
+    append = sim._NetCDFStream.append
+
+    def spy(self, variables):
+        seen["cache"] = self.h5.id.get_access_plist().get_cache()[2]
+        for name, var in variables.items():
+            if "time" in var.dims:
+                seen[name] = ("time" in var.xindexes, var["time"].chunks is not None)
+        append(self, variables)
+
+    monkeypatch.setattr(sim._NetCDFStream, "append", spy)
+    sc = load_scenario("Pang2023-centric", {"drop.duration": 0.03, "solver.chunk": 0.004})
+    a = simulate(sc).dataset
+    b = simulate(sc, stream_to=tmp_path / "results.nc").dataset
+    assert seen.pop("cache") == sim.H5_CACHE["rdcc_nbytes"] < 1 << 20
+    assert {"fatigue_damage", "wear_depth_radial", "whirl_regime"} <= set(seen)
+    assert all(v == (False, True) for v in seen.values()), seen  # no index, time lazy
+    for name in seen:
+        np.testing.assert_array_equal(b[name].values, a[name].values, err_msg=name)
+
+
 def test_run_stops_below_the_stop_speed():
     """A braking drive torque takes the rotor from 2000 to 1000 r/min: the run ends there."""
     omega0, stop, brake = 209.44, 104.72, -50.0
-    sc = load_scenario("Pang2023-centric", {"drop.speed": omega0, "drop.stop_speed": stop,
-                                            "drop.drive_torque": brake, "drop.duration": 2.0})
+    sc = load_scenario(
+        "Pang2023-centric",
+        {
+            "drop.speed": omega0,
+            "drop.stop_speed": stop,
+            "drop.drive_torque": brake,
+            "drop.duration": 2.0,
+        },
+    )
     r = simulate(sc)
     t_end = float(r.dataset.time[-1])
     jp = sc.rotor.polar_inertia

@@ -91,6 +91,7 @@ class _Windows:
         self.t0, self.window = float(t0), float(window)
         n_win = int(np.floor((t_end - t0) / window)) + 1
         self.exceeded, self.peak = np.zeros(n_win, dtype=bool), np.zeros(n_win)
+        self._first = None  # start(), once known: the flag of every block needs it
 
     def index(self, t):
         return np.floor((np.asarray(t, dtype=float) - self.t0) / self.window).astype(int)
@@ -100,6 +101,7 @@ class _Windows:
             np.nan_to_num(penetration, nan=-1.0) > penetration_limit
         )
         k = self.index(t)
+        self._first = None
         self.exceeded[k[beyond]] = True
         np.maximum.at(self.peak, k, np.nan_to_num(np.asarray(force, dtype=float)))
 
@@ -117,7 +119,9 @@ class _Windows:
         return None
 
     def flag(self, t):
-        j = self.start()
+        if self._first is None:  # a Python loop over the windows: once, not once per block
+            self._first = (self.start(),)
+        (j,) = self._first
         return (self.index(t) >= (self.peak.size if j is None else j)).astype(np.int8)
 
 

@@ -475,13 +475,20 @@ class _NetCDFStream:
 
     def append(self, variables: dict) -> None:
         """Variables computed from the whole run (the verdict's), written once at its end, block
-        by block along time (a lazy variable is computed one block at a time)."""
+        by block along time: a lazy variable by `dask.array.store`, which computes and writes
+        its blocks with the graph optimized once (computing each block's slice optimized the
+        whole graph again: a time that grew with the square of the run)."""
+        import dask.array as da
+
         for name, var in variables.items():
             v = self.file.create_variable(name, var.dims, dtype=var.dtype,
                                           chunks=True if "time" in var.dims else None)
             v.attrs.update(var.attrs)
             if "time" not in var.dims:
                 v[...] = var.values
+                continue
+            if var.chunks is not None:
+                da.store(var.data, v, lock=True)
                 continue
             for i in range(0, self.n, self.FLUSH_SAMPLES):
                 v[i:i + self.FLUSH_SAMPLES, ...] = var.isel(time=slice(i, i + self.FLUSH_SAMPLES)).values

@@ -127,7 +127,7 @@ def _worker(work: Path, stage: str) -> None:
             stream.h5, stream.file, stream.n = h5, f, f.dimensions["time"].size
             stream.append_verdict(scenario)
     else:
-        ds = xr.open_dataset(work, engine="h5netcdf", driver_kwds=cache or None)
+        ds = xr.open_dataset(work, engine="h5netcdf")
         scenario = load_scenario(tomllib.loads(str(ds.attrs["scenario_toml"])))
         if stage == "summary":
             summary = summarize_run(ds)

@@ -281,7 +281,7 @@ def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None
         ds = ds.assign(verdict.derive(ds, scenario))
     else:
         run = _integrate_streamed(model, bar, Path(stream_to))
-        ds = xr.open_dataset(stream_to, engine="h5netcdf", driver_kwds=H5_CACHE)
+        ds = xr.open_dataset(stream_to, engine="h5netcdf")
     summary = summarize_run(ds)
     summary["assessment"] = _assessment(ds, scenario, summary)
     result = Result(ds, summary, model, streamed_to=None if stream_to is None else Path(stream_to))
@@ -321,10 +321,10 @@ def expected_output_bytes(scenario: Scenario, figures: bool = True) -> int:
     return int(1.1 * 8 * n * columns) + (3_000_000 if figures else 0) + 1_000_000
 
 
-#: HDF5's chunk cache per dataset of a streamed results.nc: a few of its ~8 kB chunks (the one
-#: a block of samples ends in stays cached for the next block). HDF5 2.0's default, 8 MiB per
-#: dataset, fills as a long run is written or read and held 370 MB more for the ~50 variables
-#: (docs/coastdown.md, "Memory").
+#: HDF5's chunk cache per dataset of the file a run streams to: a few of its ~8 kB chunks (the
+#: one a block of samples ends in stays cached for the next block). HDF5 2.0's default, 8 MiB
+#: per dataset, fills as a long run is written and its verdict derived: up to ~400 MB for the
+#: ~50 variables (docs/coastdown.md, "Memory"). The summary's reading keeps the default.
 H5_CACHE = {"rdcc_nbytes": 64 * 1024}
 
 

@@ -82,6 +82,18 @@ def test_bins_read_in_chunks_equal_the_whole_result_in_memory(tmp_path):
     assert whole.sizes["bin"] == math.ceil(3001 / 16) <= 200
 
 
+def test_bins_take_the_verdicts_whirl_regime_where_the_result_has_it():
+    ds = _whirling()
+    classified = spindown_bins(ds, bins=100).whirl_regime
+    assert np.all(classified.values == WHIRL_REGIMES.index("forward_whirl"))
+    codes = np.zeros((ds.sizes["time"], 2), dtype=np.int8)
+    codes[:, 1] = WHIRL_REGIMES.index("backward_whirl")
+    ds["whirl_regime"] = (("time", "bearing"), codes)
+    stored = spindown_bins(ds, bins=100).whirl_regime
+    assert np.all(stored.sel(bearing="lower").values == WHIRL_REGIMES.index("backward_whirl"))
+    assert np.all(stored.sel(bearing="upper").values == 0)
+
+
 def test_bins_keep_peaks_means_and_the_regime():
     ds = _whirling()
     b = spindown_bins(ds, bins=100)

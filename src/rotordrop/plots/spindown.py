@@ -7,8 +7,9 @@ to at most N_BINS bins over the run, whatever its length (docs/coastdown.md, "Sp
 - rotor and inner-ring speeds: the bin means;
 - orbit radius relative to the inner ring and the largest Hertz pressure of the ball contacts
   (max_hertz_pressure): the bin maxima (a thinned series would miss the peaks);
-- the whirl regime (`rotordrop.assess.whirl.classify`, docs/assessment.md "Whirl regime"):
-  classified on every sample, the bin's most frequent regime drawn as a colour band;
+- the whirl regime (docs/assessment.md "Whirl regime"): the verdict's `whirl_regime` of every
+  sample (classified here with `rotordrop.assess.whirl.classify` where the result lacks it),
+  the bin's most frequent regime drawn as a colour band;
 - temperatures of the thermal network's nodes (docs/assessment.md §4), which a streamed run
   advances chunk by chunk and writes with the samples: the bin means, in °C.
 
@@ -80,19 +81,21 @@ def _scenario_of(ds: xr.Dataset):
 
 def spindown_bins(ds: xr.Dataset, bins: int = N_BINS, chunk: int = CHUNK_SAMPLES) -> xr.Dataset:
     """The spin-down's series reduced to at most `bins` bins of whole samples (module
-    docstring), reading `chunk` samples at a time. The whirl regime needs the scenario (attr
-    scenario_toml) and is left out without it."""
+    docstring), reading `chunk` samples at a time. The whirl regime is the dataset's
+    `whirl_regime` where it has one (the verdict's), else classified here, which needs the
+    scenario (attr scenario_toml); without either it is left out."""
     n = ds.sizes["time"]
     per = max(1, math.ceil(n / bins))
     chunk = max(per, chunk - chunk % per)  # bins never straddle chunks
-    scenario = _scenario_of(ds)
+    stored = "whirl_regime" in ds.variables  # the verdict's: read it, do not classify again
+    scenario = None if stored else _scenario_of(ds)
     margin = 0
     if scenario is not None:
         from ..assess.whirl import _window
 
         dt = float(ds["time"].values[1] - ds["time"].values[0]) if n > 1 else 1.0
         margin = int(math.ceil(_window(scenario) / 2 / dt)) + 2
-    names = [v for v in (*_NEEDED, "temperature") if v in ds.variables]
+    names = [v for v in (*_NEEDED, "temperature", "whirl_regime") if v in ds.variables]
     nb = ds.sizes["bearing"]
     out = {
         k: []
@@ -123,7 +126,9 @@ def spindown_bins(ds: xr.Dataset, bins: int = N_BINS, chunk: int = CHUNK_SAMPLES
             reduce(np.hypot(blk["orbit_rel_x"], blk["orbit_rel_y"]), np.nanmax)
         )
         out["max_hertz_pressure"].append(reduce(np.nan_to_num(blk["max_hertz_pressure"]), np.max))
-        if scenario is not None:
+        if stored:
+            out["whirl_regime"].append(reduce(blk["whirl_regime"].astype(np.int8), _mode))
+        elif scenario is not None:
             codes = np.column_stack([_regimes(blk, scenario, b, clearance[b]) for b in range(nb)])
             out["whirl_regime"].append(reduce(codes, _mode))
     dims = {"time": ("bin",), "rotor_speed": ("bin",), "temperature": ("bin", "bearing", "node")}

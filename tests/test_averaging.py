@@ -52,10 +52,10 @@ def _whirling_burst(whirl_over_spin, spin=400.0, radius=2e-4, n=201):
     return Burst((0.0, 0.1, 0.2), (ys[0], ys[n // 2], ys[-1]), t, ys)
 
 
-def test_a_whirl_at_the_spins_rate_is_locked():
-    assert _whirling_burst(1.0).locked and _whirling_burst(0.97).locked
-    assert not _whirling_burst(0.9).locked and not _whirling_burst(0.3).locked
-    assert not _whirling_burst(-1.0).locked  # backward
+def test_a_whirl_at_the_spins_rate_is_synchronous():
+    assert _whirling_burst(1.0).synchronous and _whirling_burst(0.97).synchronous
+    assert not _whirling_burst(0.9).synchronous and not _whirling_burst(0.3).synchronous
+    assert not _whirling_burst(-1.0).synchronous  # backward
 
 
 def test_bursts_shorten_only_in_a_locked_and_far_steadier_whirl():

@@ -48,7 +48,9 @@ LATERAL = np.array(
     [L.VX, L.VY, L.WX, L.WY]
     + [L.S0 + b * L.NSB + k for b in range(L.N_BEARINGS) for k in (L.VXB, L.VYB, L.VXH, L.VYH)]
 )
-LOCKED = 0.05  # a whirl within this (relative) of the spin's rate is locked to it
+#: a whirl within this (relative) of the spin's rate is synchronous, locked to the spin (not the
+#: whirl classifier's forward_whirl_locked, a whirl locked to its ring by stiction)
+SYNCHRONOUS = 0.05
 #: the groups of flows held to steadiness (rows, over FLOWS): each bearing's losses, the drag
 HEAT = np.zeros((L.N_BEARINGS + 1, FLOWS.size))
 for _b in range(L.N_BEARINGS):
@@ -78,8 +80,8 @@ class Burst:
         return (self.y[2][L.OMEGA] - self.y[0][L.OMEGA]) / (self.t[2] - self.t[0])
 
     @property
-    def locked(self) -> bool:
-        """Whether the rotor whirls at its spin's rate (within LOCKED): the mean angular rate of
+    def synchronous(self) -> bool:
+        """Whether the rotor whirls at its spin's rate (within SYNCHRONOUS): the mean angular rate of
         its centre's orbit, or of its tilt where the centre barely moves."""
         x, y, vx, vy = (self.ys[:, k] for k in (L.X, L.Y, L.VX, L.VY))
         if np.mean(np.hypot(x, y)) < 1e-7:
@@ -88,7 +90,7 @@ class Burst:
         if not self.ts.size or not np.all(r2 > 0):
             return False
         rate = np.mean((x * vy - y * vx) / r2)
-        return abs(rate / self.speed - 1.0) < LOCKED
+        return abs(rate / self.speed - 1.0) < SYNCHRONOUS
 
     def unsteadiness(self) -> float:
         """The largest difference between its two halves of a bearing's losses (its heat) or the
@@ -138,7 +140,7 @@ def _next_burst(revolutions: float, burst: Burst, avg) -> float:
     """The next burst's length in revolutions: halved (down to a quarter of
     `averaging.revolutions`) after a burst of a whirl locked to the spin four times steadier than
     `steady_tol` asks; back to `averaging.revolutions` otherwise."""
-    if burst.locked and burst.unsteadiness() <= 0.25 * avg.steady_tol:
+    if burst.synchronous and burst.unsteadiness() <= 0.25 * avg.steady_tol:
         return max(0.5 * revolutions, 0.25 * avg.revolutions)
     return avg.revolutions
 
@@ -164,7 +166,7 @@ def _jump_length(run, burst: Burst, avg) -> float:
     dt = min(avg.max_jump, run.t_end - run.t)
     omega, rate = abs(run.y[L.OMEGA]), burst.deceleration * math.copysign(1.0, run.y[L.OMEGA])
     if rate < 0:
-        step = avg.speed_step / (2.0 if burst.locked else 1.0)
+        step = avg.speed_step / (2.0 if burst.synchronous else 1.0)
         dt = min(dt, step * omega / -rate)
         stop = run.model.scenario.drop.stop_speed
         if stop > 0 and (omega - stop) / -rate <= dt + (burst.t[2] - burst.t[0]):
@@ -190,7 +192,7 @@ def _jump(run, history: list[Burst], dt: float) -> Projection:
     work = (np.empty_like(y1), np.zeros(L.N_OBS))
     target = energy_audit(t1, y1, run.model.p, *work)[0]
     mid = y1[L.OMEGA] + 0.5 * burst.deceleration * dt
-    scaled = np.concatenate([SPINS, LATERAL]) if burst.locked else SPINS
+    scaled = np.concatenate([SPINS, LATERAL]) if burst.synchronous else SPINS
     for _ in range(2):  # the rates at the mid speed, which depends on the scale
         flows = y1[FLOWS] + _rates_at(history, mid) * dt
         scale = _spin_scale(run.model.p, t1 + dt, y1, flows, target, work, scaled)

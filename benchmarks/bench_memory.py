@@ -33,7 +33,22 @@ BLOCK = 10_000  # samples written at a time
 
 
 def _rss_mb() -> float:
+    """The process's peak resident set so far."""
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def _status_mb(field: str) -> float:
+    """VmRSS (now) or VmHWM (peak since the last reset) from /proc/self/status, in MB."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def _reset_peak() -> None:
+    """Restart VmHWM from the current resident set (Linux: clear_refs 5), so that a stage's
+    peak is not hidden below the imports' transient peak."""
+    Path("/proc/self/clear_refs").write_text("5")
 
 
 def _base_run(seconds: float, directory: Path) -> Path:
@@ -118,7 +133,8 @@ def _worker(work: Path, stage: str) -> None:
     from rotordrop.simulate import _assessment, _NetCDFStream
 
     cache = getattr(simulate, "H5_CACHE", {})  # the stream's HDF5 chunk cache (none before)
-    out = {"imports_MB": _rss_mb()}
+    out = {"imports_MB": _rss_mb(), "after_imports_MB": _status_mb("VmRSS")}
+    _reset_peak()
     t0 = time.perf_counter()
     if stage == "derive":  # the end of _integrate_streamed: the verdict's variables appended
         with h5py.File(work, "r+", **cache) as h5, h5netcdf.File(h5, "r+") as f:
@@ -127,7 +143,8 @@ def _worker(work: Path, stage: str) -> None:
             stream.h5, stream.file, stream.n = h5, f, f.dimensions["time"].size
             stream.append_verdict(scenario)
     else:
-        ds = xr.open_dataset(work, engine="h5netcdf")
+        opener = getattr(simulate, "open_results", None)  # as simulate() reopens the file
+        ds = opener(work) if opener else xr.open_dataset(work, engine="h5netcdf")
         scenario = load_scenario(tomllib.loads(str(ds.attrs["scenario_toml"])))
         if stage == "summary":
             summary = summarize_run(ds)
@@ -148,6 +165,7 @@ def _worker(work: Path, stage: str) -> None:
             save_run_figures(ds, work.parent)
         ds.close()
     out["wall_s"], out["peak_MB"] = time.perf_counter() - t0, _rss_mb()
+    out["stage_peak_MB"] = _status_mb("VmHWM")
     print(json.dumps(out))
 
 
@@ -185,7 +203,9 @@ def main() -> None:
                 ]
             )
             print(
-                f"  {stage:<8} peak RSS {r['peak_MB']:6.0f} MB (imports {r['imports_MB']:4.0f} MB), "
+                f"  {stage:<8} peak RSS {r['peak_MB']:6.0f} MB (imports' peak {r['imports_MB']:4.0f} MB;"
+                f" {r['after_imports_MB']:4.0f} MB after them, the stage's own peak"
+                f" {r['stage_peak_MB']:4.0f} MB), "
                 f"{r['wall_s']:5.0f} s wall"
                 + (f"; {r['summary']}, passed {r['passed']}" if "summary" in r else "")
             )

@@ -362,6 +362,25 @@ def test_the_last_sample_is_not_dropped(duration):
     np.testing.assert_array_equal(run.t, output_times(duration, sc.solver.output_rate))
 
 
+@pytest.mark.parametrize("duration, rate", [(0.05, 1e4), (0.035, 1e4), (367.9823, 1e3), (2.0, 3e3), (1e-6, 1e4)])
+def test_output_times_made_a_slice_at_a_time_equal_the_array(duration, rate):
+    """The integration's output grid is not held as an array (a day at 1 kHz: 0.7 GB): its
+    slices, items, length and searchsorted equal those of the whole array."""
+    from rotordrop.solve.integrate import OutputTimes
+
+    grid = OutputTimes(duration, rate)
+    n = int(np.floor(duration * rate + 1e-9))
+    t = np.arange(n + 1) / rate
+    t = np.append(t, duration) if t[-1] < duration * (1 - 1e-12) else t
+    np.testing.assert_array_equal(np.asarray(grid), t)
+    assert len(grid) == t.size and grid[-1] == t[-1] and grid[0] == 0.0
+    np.testing.assert_array_equal(grid[2:7], t[2:7])
+    probes = np.concatenate([t, np.nextafter(t, np.inf), np.nextafter(t, -np.inf), [-1.0, duration + 1]])
+    for q in probes:
+        for side in ("left", "right"):
+            assert grid.searchsorted(q, side) == np.searchsorted(t, q, side), (q, side)
+
+
 def test_a_results_nc_this_process_still_reads_is_replaced(tmp_path):
     """An earlier streamed Result's lazy dataset holds its file: a new stream replaces it, and
     the old dataset keeps its data."""

@@ -222,9 +222,10 @@ def test_save_run_figures_writes_valid_pngs(result_ds, tmp_path):
 
 
 def test_hertz_pressure_plot_keeps_a_one_sample_peak_and_draws_the_limit():
-    """A long run is thinned for the figures, but a stride would skip a one-sample peak: the
-    pressure figure draws each block's largest value."""
-    from rotordrop.plots.figures import MAX_PLOT_SAMPLES, plot_hertz_pressure
+    """A long run is thinned for the figures (`draw`, as `save_run_figures` and `Result.plot`
+    draw them), but a stride would skip a one-sample peak: the pressure figure draws each
+    drawn sample's largest value of those it stands for."""
+    from rotordrop.plots.figures import MAX_PLOT_SAMPLES, draw, plot_hertz_pressure
 
     n = 3 * MAX_PLOT_SAMPLES + 7
     p = np.full((n, 2), 1.0e9)
@@ -232,11 +233,41 @@ def test_hertz_pressure_plot_keeps_a_one_sample_peak_and_draws_the_limit():
     ds = result_dataset({"hertz_pressure_inner": p, "hertz_pressure_outer": 1.01 * p},
                         np.linspace(0.0, 2.0, n), BEARINGS)
     ds["hertz_pressure_inner"].attrs["limit"] = 4.2e9
-    ax = plot_hertz_pressure(ds).axes[0]
+    ax = draw(plot_hertz_pressure, ds).axes[0]
     lower_inner = ax.lines[2]
     assert len(lower_inner.get_ydata()) <= MAX_PLOT_SAMPLES
     assert np.nanmax(lower_inner.get_ydata()) == pytest.approx(5300.0)  # MPa
     assert ax.lines[-1].get_ydata()[0] == pytest.approx(4200.0)
+
+
+def test_thinned_reads_a_file_block_by_block_as_strides_and_window_peaks(tmp_path, monkeypatch):
+    """The figures' thinning of a lazily read results.nc, in blocks that do not divide the
+    stride's windows evenly, equals every k-th sample of the whole record, and a peak series
+    the largest value of each k samples (the last window short); the stored dtype is kept."""
+    import rotordrop.analysis.chunked as chunked
+    from rotordrop.plots.reading import stride, thinned
+    from rotordrop.simulate import open_results
+
+    n, most = 1003, 100
+    k = stride(n, most)
+    rng = np.random.default_rng(3)
+    ds = make_result_dataset(n)
+    ds["radial_force"] = (("time", "bearing"), rng.random((n, 2)))
+    ds["whirl_regime"] = (("time", "bearing"), rng.integers(0, 5, (n, 2)).astype(np.int8))
+    ds.to_netcdf(tmp_path / "r.nc", engine="h5netcdf")
+    monkeypatch.setattr(chunked, "CHUNK_SAMPLES", 37)  # blocks of 33 = 3 strides of 11
+    lazy = open_results(tmp_path / "r.nc").chunk(time=50)
+    thin = thinned(lazy, most, ("rotor_speed", "radial_force", "whirl_regime"), peaks=("radial_force",))
+    assert k == 11 and thin.sizes["time"] == -(-n // k) <= most
+    np.testing.assert_array_equal(thin["time"].values, ds["time"].values[::k])
+    np.testing.assert_array_equal(thin["rotor_speed"].values, ds["rotor_speed"].values[::k])
+    assert thin["whirl_regime"].dtype == np.int8
+    np.testing.assert_array_equal(thin["whirl_regime"].values, ds["whirl_regime"].values[::k])
+    f = ds["radial_force"].values
+    peaks = [f[i:i + k].max(axis=0) for i in range(0, n, k)]
+    np.testing.assert_array_equal(thin["radial_force"].values, peaks)
+    short = thinned(ds, n, ("rotor_speed",))  # short enough: every sample, as it is
+    np.testing.assert_array_equal(short["rotor_speed"].values, ds["rotor_speed"].values)
 
 
 def test_whirl_plot_reads_the_orbit_rate_and_radius():

@@ -77,16 +77,17 @@ class Result:
         """The figure `name` (a matplotlib Figure; `figure_names()` lists them), or all of them
         as a dict name -> Figure. Files are written only with `out_dir`: `<out_dir>/<name>.png`
         (all of them: the figures `save` writes). E.g. `result.plot("orbit")`."""
-        from .plots.figures import FIGURE_FILES, save_run_figures
+        from .plots.figures import FIGURE_FILES, draw, save_run_figures, thin_for_figures
 
         plots = {Path(f).stem: fn for f, fn in FIGURE_FILES.items()}
         if name is None:
             if out_dir is not None:
                 save_run_figures(self.dataset, out_dir)
-            return {n: fn(self.dataset) for n, fn in plots.items()}
+            thin = thin_for_figures(self.dataset)
+            return {n: draw(fn, self.dataset, thin) for n, fn in plots.items()}
         if name not in plots:
             raise InputError("plot", name, "one of: " + ", ".join(plots))
-        fig = plots[name](self.dataset)
+        fig = draw(plots[name], self.dataset)
         if out_dir is not None:
             Path(out_dir).mkdir(parents=True, exist_ok=True)
             fig.savefig(Path(out_dir) / f"{name}.png", dpi=120, format="png")
@@ -108,8 +109,8 @@ class Result:
     def __repr__(self) -> str:
         s = self.summary
         state = "ok" if s.get("ok") else f"NOT OK ({s.get('solver_message')})"
-        t = self.dataset["time"].values
-        span = f"{float(t[-1]):.3g} s" if t.size else "no samples"
+        n = self.dataset.sizes.get("time", 0)
+        span = f"{float(self.dataset['time'][n - 1]):.3g} s" if n else "no samples"
         peak = s.get("peak_axial_force_N")
         radial = [s.get(f"peak_radial_force_{b}_N") for b in ("upper", "lower")]
         parts = [f"{self.title}: {state}, {span}"]
@@ -262,7 +263,7 @@ def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None
 
     With `stream_to` (a path), the samples are written to that results.nc block by block as the
     run goes and never held in memory together (long coast-downs); `Result.dataset` then reads
-    that file lazily. The file is flushed after every block and carries ``complete = 0`` until
+    that file lazily, its time without an index (`open_results`). The file is flushed after every block and carries ``complete = 0`` until
     the run closes it: a killed run leaves a readable file up to its last block.
 
     Raises InputError for bad input, OutputError (before the integration where it can be
@@ -281,13 +282,21 @@ def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None
         ds = ds.assign(verdict.derive(ds, scenario))
     else:
         run = _integrate_streamed(model, bar, Path(stream_to))
-        ds = xr.open_dataset(stream_to, engine="h5netcdf")
+        ds = open_results(stream_to)
     summary = summarize_run(ds)
     summary["assessment"] = _assessment(ds, scenario, summary)
     result = Result(ds, summary, model, streamed_to=None if stream_to is None else Path(stream_to))
     if not run.success:
         raise SolverError(f"{scenario.name}: {run.message}; the results up to that time are kept", partial=result)
     return result
+
+
+def open_results(path) -> xr.Dataset:
+    """A results.nc read lazily, its `time` without an index: an index holds the whole series
+    in memory (8 B per sample; docs/coastdown.md, "Memory"). How a streamed run's
+    `Result.dataset` and the report read a file. Select by position (`isel`), or add the index
+    where it is wanted: `ds.set_xindex("time")`."""
+    return xr.open_dataset(path, engine="h5netcdf", create_default_indexes=False)
 
 
 def _assessment(ds: xr.Dataset, scenario: Scenario, summary: dict) -> dict:
@@ -471,7 +480,12 @@ class _NetCDFStream:
         return xr.Dataset(data, coords=coords)
 
     def _chunks(self, dataset) -> tuple:
-        return (self.FLUSH_SAMPLES,) + dataset.shape[1:]
+        """The blocks the verdict reads (CHUNK_SAMPLES): one dask task per block, so that the
+        graphs of the verdict's lazy variables stay small (with blocks of FLUSH_SAMPLES, the
+        stress module's graph alone grew by 10 B per sample; docs/coastdown.md, "Memory")."""
+        from .analysis.chunked import CHUNK_SAMPLES
+
+        return (CHUNK_SAMPLES,) + dataset.shape[1:]
 
     def append(self, variables: dict) -> None:
         """Variables computed from the whole run (the verdict's), written once at its end, block

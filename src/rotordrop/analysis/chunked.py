@@ -26,10 +26,12 @@ __all__ = [
     "first_index",
     "at",
     "time_mean",
+    "blockwise",
+    "time_chunks",
 ]
 
 #: samples read at a time (under a MB per variable and bearing); tests make it tiny
-CHUNK_SAMPLES = 100_000
+CHUNK_SAMPLES = 25_000
 
 
 def read_chunks(ds: xr.Dataset, names, size: int | None = None, margin: int = 0):
@@ -165,3 +167,40 @@ def time_mean(ds, f: Of, t_from=None):
     if s["n"] < 2 or t1 <= t0:
         return float(f0) if s["n"] == 1 else None
     return float(s["area"] / (t1 - t0))
+
+
+def time_chunks(ds: xr.Dataset):
+    """The dask chunks along time of a lazily read dataset (of its first lazy series), None for
+    a dataset in memory."""
+    for v in ds.variables.values():
+        if v.chunks is not None and "time" in v.dims:
+            return v.chunksizes["time"]
+    return None
+
+
+def blockwise(ds: xr.Dataset, part, shape: tuple = (), dtype=float):
+    """A series over the samples of `ds`, built block by block: `part(k, start, stop)` returns
+    block k, samples [start, stop), as an array of shape (stop - start, *shape). On a lazily
+    read (dask) dataset the series is lazy, one task per block of the dataset's own chunks,
+    computed where it is written (so no whole series is ever in memory; dask is imported only
+    then), a block reading the dataset inside its task on dask's synchronous scheduler; on a
+    dataset in memory it is computed now, CHUNK_SAMPLES at a time."""
+    n, chunks = ds.sizes["time"], time_chunks(ds)
+    lazy = chunks is not None
+    size = chunks[0] if lazy and n else CHUNK_SAMPLES
+    bounds = [(k, s, min(n, s + size)) for k, s in enumerate(range(0, n, size))]
+    if not bounds:
+        return np.zeros((0, *shape), dtype)
+    if not lazy:
+        return np.concatenate([part(*kb) for kb in bounds])
+    import dask
+    import dask.array as dsa
+
+    def task(k, start, stop):
+        with dask.config.set(scheduler="synchronous"):  # a lazy dataset read inside a task
+            return part(k, start, stop)
+
+    pieces = [
+        dsa.from_delayed(dask.delayed(task)(*kb), (kb[2] - kb[1], *shape), dtype) for kb in bounds
+    ]
+    return dsa.concatenate(pieces)

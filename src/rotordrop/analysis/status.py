@@ -115,7 +115,7 @@ def summarize_run(ds) -> dict[str, Any]:
     omitted = [k for k in END_OF_RUN_METRICS if k in metrics]
     for k in omitted:
         metrics[k] = None
-    until = float(part["time"].values[-1]) if n else None
+    until = float(part["time"][n - 1]) if n else None
     scope = {"metrics_scope": ("valid part only: the run did not finish; peaks, maxima and first "
                                "times over t <= metrics_valid_until_s, end values at that time, "
                                "the metrics_omitted (windows reaching the run's end) None"),

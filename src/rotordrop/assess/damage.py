@@ -22,7 +22,7 @@ load the damage is N/L10 exactly, N the inner-ring revolutions (tests/test_damag
 from __future__ import annotations
 
 import math
-from contextlib import nullcontext
+from array import array
 from functools import cache
 
 import numpy as np
@@ -257,15 +257,15 @@ class _Bearing:
                 meta[n_tp] = (start - 1, prev[1])
                 yield prev[0]
 
-        rows = []
-        for rng, _, count, i0, i1 in rainflow.extract_cycles(turning_values()):
+        rows = array("d")  # 32 B per cycle: a list of tuples took ~150 (a locked ring's whirl
+        for rng, _, count, i0, i1 in rainflow.extract_cycles(turning_values()):  # has 0.1/sample)
             (_, a0), (s1, a1) = meta[i0], meta[i1]
             if abs(a1 - a0) < self.max_turn:
-                rows.append((s1, rng, count, abs(a1 - a0)))
+                rows.extend((s1, rng, count, abs(a1 - a0)))
             meta.pop(i0, None)  # a counted cycle leaves the package's stack: its start always,
             if count == 1.0:  # its end too when it is a full cycle
                 meta.pop(i1, None)
-        return np.array(rows, dtype=float).reshape(-1, 4)
+        return np.frombuffer(rows, dtype=float).reshape(-1, 4)
 
     def block(self, carry, cycles, start, t, w, q):
         """Pass 2: the cumulative damage (n,) of the block of samples from `start` on."""
@@ -328,21 +328,15 @@ def _bearings(scenario):
     ]
 
 
-def _synchronous():
-    import dask
-
-    return dask.config.set(scheduler="synchronous")
-
-
 def derive(ds, scenario) -> dict[str, xr.DataArray]:
     """`fatigue_damage` (time, bearing): the cumulative damage of each bearing (1 = L10). A
     bearing on a `rigid` or `lumped` support has no ball loads: NaN. The record is read block
     by block (rotordrop.analysis.chunked) twice: the carries and the standing cycles, then the
     series; on a lazily read (dask) dataset the series is lazy, one task per block of the
     dataset's own chunks, computed where it is written (dask is imported only then)."""
-    n, nb = ds.sizes["time"], ds.sizes["bearing"]
-    lazy = ds["ring_speed"].chunks is not None
-    size = ds["ring_speed"].chunks[0][0] if lazy and n else chunked.CHUNK_SAMPLES
+    nb = ds.sizes["bearing"]
+    chunks = chunked.time_chunks(ds)  # the blocks of chunked.blockwise below
+    size = chunks[0] if chunks and ds.sizes["time"] else None
     names = _load_names(ds)
     bearings, sources = [], []
     for b, (tb, data, rows) in enumerate(_bearings(scenario)):
@@ -359,25 +353,13 @@ def derive(ds, scenario) -> dict[str, xr.DataArray]:
         sources.append("ball_load" if names[1] == "ball_load" else "max_ball_load (upper bound)")
 
     def part(k, start, stop):
-        with _synchronous() if lazy else nullcontext():  # a lazy dataset read inside a task
-            part_ds = ds.isel(time=slice(start, stop))
-            ((_, _, blk),) = chunked.read_chunks(part_ds, names, stop - start)
+        ((_, _, blk),) = chunked.read_chunks(ds.isel(time=slice(start, stop)), names, stop - start)
         out = np.full((stop - start, nb), np.nan)
         for b, balls, model, carries, cycles in bearings:
             out[:, b] = model.block(carries[k], cycles, start, *_read(blk, b, balls))
         return out
 
-    bounds = [(k, s, min(n, s + size)) for k, s in enumerate(range(0, n, size))]
-    if lazy:
-        import dask
-        import dask.array as dsa
-
-        pieces = [
-            dsa.from_delayed(dask.delayed(part)(*kb), (kb[2] - kb[1], nb), float) for kb in bounds
-        ]
-        out = dsa.concatenate(pieces) if pieces else np.full((0, nb), np.nan)
-    else:
-        out = np.concatenate([part(*kb) for kb in bounds]) if bounds else np.full((0, nb), np.nan)
+    out = chunked.blockwise(ds, part, (nb,))
     coords = {"time": ds["time"], "bearing": ds["bearing"]}
     return {
         "fatigue_damage": data_array("fatigue_damage", out, coords, load_source="; ".join(sources))

@@ -163,19 +163,43 @@ def _margin(ds, half: float) -> int:
     )
 
 
+class _Runs:
+    """A code per sample kept as runs (the first sample of each run and its code): the
+    regimes change far less often than every sample, so memory follows the changes, not the
+    run's length."""
+
+    def __init__(self):
+        self.starts, self.codes = [np.zeros(0, np.int64)], [np.zeros(0, np.int8)]
+
+    def add(self, start: int, codes: np.ndarray) -> None:
+        """The codes of samples start, start + 1, …, after those added before."""
+        first = np.flatnonzero(np.diff(codes, prepend=np.int16(-1) if start == 0 else self._last))
+        self.starts.append(start + first)
+        self.codes.append(codes[first])
+        self._last = codes[-1:].astype(np.int16)
+
+    def done(self) -> None:
+        self.starts, self.codes = np.concatenate(self.starts), np.concatenate(self.codes)
+
+    def at(self, start: int, stop: int) -> np.ndarray:
+        """The codes of samples [start, stop)."""
+        return self.codes[np.searchsorted(self.starts, np.arange(start, stop), side="right") - 1]
+
+
 def derive(ds, scenario) -> dict[str, xr.DataArray]:
     """`whirl_regime` (codes of REGIMES, CF flag attributes) and `whirl_runaway` (0/1), from the
     run read chunk by chunk (rotordrop.analysis.chunked): each block is classified with half a
-    window of samples on either side, so the regimes equal those of the whole record."""
+    window of samples on either side, so the regimes equal those of the whole record. Both are
+    built block by block (`chunked.blockwise`: lazy on a lazily read dataset) from the regimes'
+    runs and the runaway windows, so no whole series is held."""
     n, nb = ds.sizes["time"], ds.sizes["bearing"]
-    regime, run = np.zeros((n, nb), dtype=np.int8), np.zeros((n, nb), dtype=np.int8)
-    if n == 0:
-        return _named(ds, regime, run, _window(scenario))
     lim, window = scenario.limits, _window(scenario)
     bearings = (scenario.upper, scenario.lower)
-    t0, t_end = (float(ds["time"].isel(time=i).values) for i in (0, -1))
+    runs = [_Runs() for _ in bearings]
+    t0, t_end = (float(ds["time"].isel(time=i).values) for i in (0, -1)) if n else (0.0, 0.0)
     windows = [_Windows(t0, t_end, window) for _ in bearings]
-    for start, stop, blk in chunked.read_chunks(ds, _NEEDED, margin=_margin(ds, window / 2)):
+    margin = _margin(ds, window / 2) if n else 0
+    for start, stop, blk in chunked.read_chunks(ds, _NEEDED, margin=margin):
         inner = slice(blk["offset"], blk["offset"] + stop - start)
         for b, tb in enumerate(bearings):
             c_r = tb.clearance.radial
@@ -190,7 +214,7 @@ def derive(ds, scenario) -> dict[str, xr.DataArray]:
                 window,
                 _locked_slip(tb),
             )
-            regime[start:stop, b] = code[inner]
+            runs[b].add(start, code[inner].astype(np.int8))
             radius = np.hypot(blk["orbit_x"][inner, b], blk["orbit_y"][inner, b])
             windows[b].add(
                 blk["time"][inner],
@@ -200,10 +224,22 @@ def derive(ds, scenario) -> dict[str, xr.DataArray]:
                 lim.orbit_ratio * c_r,
                 lim.penetration,
             )
-    for start, stop, blk in chunked.read_chunks(ds, []):
-        for b in range(len(bearings)):
-            run[start:stop, b] = windows[b].flag(blk["time"])
-    return _named(ds, regime, run, window)
+    for r in runs:
+        r.done()
+
+    def regime(k, start, stop):
+        return np.column_stack([r.at(start, stop) for r in runs]).reshape(stop - start, nb)
+
+    def runaway(k, start, stop):
+        t = np.asarray(ds["time"][start:stop].values, dtype=float)
+        return np.column_stack([w.flag(t) for w in windows]).reshape(stop - start, nb)
+
+    return _named(
+        ds,
+        chunked.blockwise(ds, regime, (nb,), np.int8),
+        chunked.blockwise(ds, runaway, (nb,), np.int8),
+        window,
+    )
 
 
 def _named(ds, regime, run, window):

@@ -312,14 +312,17 @@ def plot_whirl(ds: xr.Dataset) -> Figure:
     with the clearance) and the orbit's mean turning rate over windows, as a fraction of the
     spin speed (+ forward, − backward; 0 for bouncing or rubbing without rotation). Long runs
     are drawn at every n-th sample, the rate computed from all of them chunk by chunk."""
-    time = ds["time"].values
+    from .reading import stride, thinned, time_span
+
+    n = ds.sizes.get("time", 0)
     fig = _new_figure(8.0, 6.0)
     ax_r, ax_w = fig.subplots(2, 1, sharex=True)
     # windows of ~1 % of the run (at least 5 ms): long enough to average, short enough to follow
-    dt = float(time[1] - time[0]) if time.size > 1 else 1.0
-    width = max(3, int(max(0.005, 0.01 * (time[-1] - time[0])) / dt)) if time.size > 1 else 1
-    keep = slice(0, None, max(1, -(-time.size // MAX_PLOT_SAMPLES)))
-    thin = ds.isel(time=keep)
+    t0, t1 = time_span(ds)
+    dt = float(ds["time"][1].values) - t0 if n > 1 else 1.0
+    width = max(3, int(max(0.005, 0.01 * (t1 - t0)) / dt)) if n > 1 else 1
+    keep = slice(0, None, stride(n, MAX_PLOT_SAMPLES))
+    thin = thinned(ds, MAX_PLOT_SAMPLES, ("orbit_rel_x", "orbit_rel_y"))
     t, tlabel = _time_axis(thin)
     for i, bearing in enumerate(_bearings(ds)):
         x = _at_bearing(thin, "orbit_rel_x", bearing)
@@ -328,7 +331,7 @@ def plot_whirl(ds: xr.Dataset) -> Figure:
         clearance = _radial_clearance(ds, bearing)
         if clearance is not None:
             ax_r.axhline(clearance * MM_PER_M, color=_colour(i), ls="--", lw=0.8)
-        if time.size > width:
+        if n > width:
             ax_w.plot(t, _whirl_ratio(ds, bearing, width, keep), color=_colour(i), lw=0.8, label=bearing)
     ax_r.set_ylabel("orbit radius in the ring [mm]")
     ax_r.set_title("orbit radius relative to the inner ring (dashed: radial clearance)")
@@ -343,23 +346,10 @@ def plot_whirl(ds: xr.Dataset) -> Figure:
     return fig
 
 
-def _peaks(t: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """At most MAX_PLOT_SAMPLES points of `a`, each the largest of its block of samples (a
-    peak a stride would skip stays in the figure)."""
-    k = -(-t.size // MAX_PLOT_SAMPLES)
-    if k <= 1:
-        return t, a
-    n = t.size // k * k
-    blocks = a[:n].reshape(-1, k)
-    finite = np.isfinite(blocks).any(axis=1)
-    peak = np.full(blocks.shape[0], np.nan)
-    peak[finite] = np.nanmax(blocks[finite], axis=1)
-    return t[:n:k], peak
-
-
 def plot_hertz_pressure(ds: xr.Dataset) -> Figure:
     """Largest Hertz pressure of each bearing on balls, inner (solid) and outer (dashed)
-    raceway, MPa, with the limit line (limits.hertz_pressure, docs/assessment.md §2)."""
+    raceway, MPa, with the limit line (limits.hertz_pressure, docs/assessment.md §2). A long
+    run's figure (`thinned`) keeps each drawn sample's largest pressure of those it stands for."""
     t, tlabel = _time_axis(ds)
     fig = _new_figure(8.0, 4.5)
     ax = fig.subplots()
@@ -370,8 +360,7 @@ def plot_hertz_pressure(ds: xr.Dataset) -> Figure:
             if name not in ds or not np.isfinite(_at_bearing(ds, name, bearing)).any():
                 continue
             limit = ds[name].attrs.get("limit", limit)
-            tt, p = _peaks(t, _at_bearing(ds, name, bearing))
-            ax.plot(tt, p * 1e-6, color=_colour(i), ls=ls, lw=0.7, label=f"{bearing}, {race} raceway")
+            ax.plot(t, _at_bearing(ds, name, bearing) * 1e-6, color=_colour(i), ls=ls, lw=0.7, label=f"{bearing}, {race} raceway")
     if limit is not None:
         ax.axhline(float(limit) * 1e-6, color="k", ls=":", lw=1.0, label=f"limit {float(limit) * 1e-6:.0f} MPa")
     if not ax.lines:
@@ -439,15 +428,18 @@ FIGURE_FILES = {
     "temperatures.png": plot_temperatures,
 }
 
-#: these need every sample (a thinned orbit aliases, a stride skips peaks): they thin their own lines
-_FULL = (plot_whirl, plot_hertz_pressure)
+#: these need every sample (a thinned orbit aliases): they read the run chunk by chunk themselves
+_FULL = (plot_whirl,)
+#: thinned to the largest value each drawn sample stands for, not to every k-th sample
+PEAK_SERIES = ("hertz_pressure_inner", "hertz_pressure_outer")
 
 
-def _thin(ds: xr.Dataset) -> xr.Dataset:
-    n = ds.sizes.get("time", 0)
-    if n > MAX_PLOT_SAMPLES:
-        return ds.isel(time=slice(None, None, -(-n // MAX_PLOT_SAMPLES)))
-    return ds
+def thin_for_figures(ds: xr.Dataset) -> xr.Dataset:
+    """`ds` as the figures draw it: at most MAX_PLOT_SAMPLES samples, in memory, read chunk by
+    chunk (plots/reading.py), with the peaks of PEAK_SERIES kept."""
+    from .reading import thinned
+
+    return thinned(ds, MAX_PLOT_SAMPLES, peaks=PEAK_SERIES)
 
 
 def _spindown(ds: xr.Dataset) -> Figure:
@@ -464,28 +456,38 @@ SPINDOWN_FIGURE_MIN_S = 5.0
 AGG_PATH_CHUNK = 1000
 
 
+def draw(plot, ds: xr.Dataset, thin: xr.Dataset | None = None) -> Figure:
+    """The figure `plot` of the run `ds`: of its thinned samples (`thin`, made if not given)
+    unless the figure reads every sample itself (the whirl rate, the spin-down)."""
+    if plot in _FULL or plot in LONG_RUN_FIGURES.values():
+        return plot(ds)
+    return plot(thin_for_figures(ds) if thin is None else thin)
+
+
 def save_run_figures(ds: xr.Dataset, outdir: str | Path, *, dpi: int = DPI) -> list[Path]:
     """Write the run figures as PNG files into `outdir` (created if needed); return their paths.
 
-    A long run (a coast-down) is thinned to at most MAX_PLOT_SAMPLES samples for the figures:
-    denser lines add nothing on a page and cost memory; the whirl rate and the spin-down figure
-    (runs of SPINDOWN_FIGURE_MIN_S or more) read every sample, chunk by chunk. Each figure is
-    freed before the next is drawn, so memory does not grow with the run's length."""
+    A long run (a coast-down) is thinned to at most MAX_PLOT_SAMPLES samples for the figures,
+    read chunk by chunk: denser lines add nothing on a page and cost memory; the whirl rate and
+    the spin-down figure (runs of SPINDOWN_FIGURE_MIN_S or more) read every sample, chunk by
+    chunk. Each figure is freed before the next is drawn, so memory does not grow with the
+    run's length."""
     import gc
 
     import matplotlib
 
+    from .reading import time_span
+
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    time = ds["time"].values
-    long_run = time.size > 1 and float(time[-1] - time[0]) >= SPINDOWN_FIGURE_MIN_S
+    t0, t1 = time_span(ds)
+    long_run = ds.sizes.get("time", 0) > 1 and t1 - t0 >= SPINDOWN_FIGURE_MIN_S
     plots = FIGURE_FILES | (LONG_RUN_FIGURES if long_run else {})
-    thin = _thin(ds)
+    thin = thin_for_figures(ds)
     written = []
     with matplotlib.rc_context({"agg.path.chunksize": AGG_PATH_CHUNK}):
         for filename, plot in plots.items():
-            full = plot in _FULL or filename in LONG_RUN_FIGURES  # these thin for themselves
-            fig = plot(ds if full else thin)
+            fig = draw(plot, ds, thin)
             path = outdir / filename
             fig.savefig(path, dpi=dpi, format="png")
             written.append(path)

@@ -93,7 +93,7 @@ def spindown_bins(ds: xr.Dataset, bins: int = N_BINS, chunk: int = CHUNK_SAMPLES
     if scenario is not None:
         from ..assess.whirl import _window
 
-        dt = float(ds["time"].values[1] - ds["time"].values[0]) if n > 1 else 1.0
+        dt = float(ds["time"][1] - ds["time"][0]) if n > 1 else 1.0  # two samples, not all
         margin = int(math.ceil(_window(scenario) / 2 / dt)) + 2
     names = [v for v in (*_NEEDED, "temperature", "whirl_regime") if v in ds.variables]
     nb = ds.sizes["bearing"]
@@ -156,6 +156,8 @@ def _plot_temperatures(ax, bins: xr.Dataset, t) -> None:
             colour = _NODE_COLOURS[i % len(_NODE_COLOURS)]
             label = node.replace("_", " ") if j == 0 else None
             ax.plot(t, values, color=colour, ls=("-", "--")[j % 2], lw=0.8, label=label)
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi + 0.45 * (hi - lo))  # room for the legend above the curves' peaks
     ax.set_ylabel("temperature\n[°C]")
     ax.set_title("node temperatures: upper solid, lower dashed", fontsize="small")
     ax.grid(True, lw=0.3)

@@ -100,24 +100,18 @@ def _read_results(directory: Path):
     """(the variables the interactive figures need, run status, a note if unreadable, the
     summary computed from the file when there is no summary.json)."""
     from rotordrop.analysis.status import run_status, summarize_run
+    from rotordrop.plots.reading import thinned
+    from rotordrop.simulate import open_results
 
     results = directory / "results.nc"
     if not results.is_file():
         return None, None, "no results.nc in this directory", None
     try:
-        with xr.open_dataset(results, engine="h5netcdf") as ds:
+        with open_results(results) as ds:  # lazily, block by block: a run of any length
             status = run_status(ds)
             computed = summarize_run(ds) if not (directory / "summary.json").is_file() else None
-            wanted = [
-                v
-                for v in ("orbit_x", "orbit_y", "axial_force", "radial_force", "radial_clearance")
-                if v in ds
-            ]
-            small = ds[wanted]
-            n = small.sizes.get("time", 0)
-            if n > MAX_INTERACTIVE_SAMPLES:
-                small = small.isel(time=slice(None, None, -(-n // MAX_INTERACTIVE_SAMPLES)))
-            return small.load(), status, None, computed
+            wanted = ("orbit_x", "orbit_y", "axial_force", "radial_force", "radial_clearance")
+            return thinned(ds, MAX_INTERACTIVE_SAMPLES, wanted).load(), status, None, computed
     except (OSError, ValueError, KeyError) as exc:  # a damaged file should not stop the report
         return None, None, f"results.nc could not be read: {exc}", None
 

@@ -88,9 +88,11 @@ def _support_shares(sc: Scenario) -> None:
 QUICK_STEPS = 50_000
 
 
-@_rule("solver.max_step", "drop.duration", "solver.max_steps")
+@_rule("solver.max_step", "drop.duration", "solver.max_steps", "solver.averaging.enabled")
 def _reachable_end(sc: Scenario) -> None:
     s, duration = sc.solver, sc.drop.duration
+    if s.averaging.enabled:  # the projected stretches take no steps: no lower bound is known
+        return
     least = duration / s.max_step
     if least > s.max_steps > QUICK_STEPS:
         raise InputError("solver.max_step", s.max_step,

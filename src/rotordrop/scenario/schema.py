@@ -155,7 +155,8 @@ class Rotor(_Model):
 class Drop(_Model):
     speed: Annotated[AngularSpeed, NonNegative, Plausible(0.0, 1e5)] = Field(
         2094.3951023931954, description="spin speed at the drop (rad/s)")
-    duration: Annotated[Time, Positive, Plausible(1e-6, 1e4)] = Field(
+    # up to a day: an unassisted spin-down of a flywheel takes hours (docs/coastdown.md)
+    duration: Annotated[Time, Positive, Plausible(1e-6, 1e5)] = Field(
         0.5, description="simulated time after the drop (s)")
     stop_speed: Annotated[AngularSpeed, NonNegative, Plausible(0.0, 1e5)] = Field(
         0.0, description="stop early once the rotor spins slower than this (rad/s); 0 = never")

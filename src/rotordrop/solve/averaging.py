@@ -198,7 +198,7 @@ def _jump(run, history: list[Burst], dt: float) -> Projection:
         scale = _spin_scale(run.model.p, t1 + dt, y1, flows, target, work, scaled)
         mid = 0.5 * (1.0 + scale) * y1[L.OMEGA]
     plan = Projection(t1, dt, y1, scale, flows, burst, scaled)
-    upto = int(np.searchsorted(run.t_out, t1 + dt, side="right"))
+    upto = run.t_out.searchsorted(t1 + dt, side="right")
     ts = run.t_out[run.done : upto]
     plan.second = ts[ts > t1 + 0.5 * dt]
     plan.replay(run, ts[ts <= t1 + 0.5 * dt], burst)

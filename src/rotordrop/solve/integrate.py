@@ -57,12 +57,46 @@ class Integration:
         return self.status == STATUS_OK
 
 
+class OutputTimes:
+    """The output times 0, 1/rate, 2/rate, … up to `duration`, and `duration` itself where it
+    falls between two, made a slice at a time: as an array, a day at 1 kHz would hold 0.7 GB
+    (docs/coastdown.md, "Memory"). Supports what the integration asks of an array: len, an
+    index or slice, `searchsorted` and `np.asarray`."""
+
+    def __init__(self, duration: float, rate: float):
+        self.duration, self.rate = float(duration), float(rate)
+        self.regular = int(np.floor(duration * rate + 1e-9)) + 1  # k / rate, k = 0 .. regular-1
+        self.size = self.regular + ((self.regular - 1) / rate < duration * (1 - 1e-12))
+
+    def __len__(self) -> int:
+        return self.size
+
+    def _at(self, k: np.ndarray) -> np.ndarray:
+        return np.where(k < self.regular, k / self.rate, self.duration)
+
+    def __getitem__(self, key):
+        if isinstance(key, slice):
+            return self._at(np.arange(*key.indices(self.size)))
+        k = range(self.size)[key]  # an int, negative ones counted from the end; IndexError
+        return float(self._at(np.asarray(k)))
+
+    def __array__(self, dtype=None, copy=None):
+        return self[:].astype(dtype or float, copy=False)
+
+    def searchsorted(self, t: float, side: str = "left") -> int:
+        """The index where t would go in the times, as `numpy.searchsorted`."""
+        k = min(max(int(np.floor(t * self.rate)) - 1, 0), self.size)  # a little before the answer
+        after = (lambda v: v > t) if side == "right" else (lambda v: v >= t)
+        while k < self.size and not after(self[k]):
+            k += 1
+        while k > 0 and after(self[k - 1]):
+            k -= 1
+        return k
+
+
 def output_times(duration: float, rate: float) -> np.ndarray:
-    n = int(np.floor(duration * rate + 1e-9))
-    t = np.arange(n + 1) / rate
-    if t[-1] < duration * (1 - 1e-12):
-        t = np.append(t, duration)
-    return t
+    """The output times as an array (OutputTimes)."""
+    return np.asarray(OutputTimes(duration, rate))
 
 
 def integrate(model: Model, progress=None, duration: float | None = None, sink=None) -> Integration:
@@ -73,14 +107,14 @@ def integrate(model: Model, progress=None, duration: float | None = None, sink=N
     long runs); the returned Integration then holds only the last sample."""
     sol = model.scenario.solver
     duration = model.scenario.drop.duration if duration is None else duration
-    t_out = output_times(duration, sol.output_rate)
+    t_out = OutputTimes(duration, sol.output_rate)
     if sol.method in COMPILED:
         _load_compiled(model, COMPILED[sol.method])
     start = time.perf_counter()  # after the JIT: wall_time is the integration's alone
     if sol.method in COMPILED:
         res = _integrate_compiled(model, t_out, progress, sol.method, sink)
     else:
-        res = _integrate_scipy(model, t_out, sol.method)
+        res = _integrate_scipy(model, np.asarray(t_out), sol.method)
         if sink is not None:
             sink(res.t, res.y)
     res.wall_time = time.perf_counter() - start
@@ -156,7 +190,7 @@ class _Run:
     """A compiled integration in progress: its state, step, statistics and the samples it has
     emitted. `resolve` integrates on to a time; `averaging.py` also moves it by projection."""
 
-    def __init__(self, model: Model, t_out: np.ndarray, method: str, sink=None):
+    def __init__(self, model: Model, t_out: OutputTimes, method: str, sink=None):
         self.model, self.t_out, self.sink = model, t_out, sink
         self.step_chunk = COMPILED[method]
         self.y = model.y0.copy()
@@ -214,7 +248,7 @@ class _Run:
         while not self.finished and t_stop - self.t > 1e-13 * max(1.0, self.t):
             t_end = _chunk_end(self.t, sol.chunk, t_stop)
             # this chunk's samples only: memory is bounded by the chunk, not the run
-            upto = int(np.searchsorted(self.t_out, t_end, side="right"))
+            upto = self.t_out.searchsorted(t_end, side="right")
             t_chunk = self.t_out[self.done : upto]
             y_chunk = np.full((t_chunk.size, self.y.size), np.nan)
             self.t, self.h, n_new, self.status, self.why = _advance(
@@ -262,7 +296,7 @@ class _Run:
 
 
 def _integrate_compiled(
-    model: Model, t_out: np.ndarray, progress, method: str, sink=None
+    model: Model, t_out: OutputTimes, progress, method: str, sink=None
 ) -> Integration:
     run = _Run(model, t_out, method, sink)
     if model.scenario.solver.averaging.enabled:

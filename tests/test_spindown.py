@@ -121,6 +121,18 @@ def test_spindown_figure_has_a_regime_band_per_bearing():
     assert fig.axes[0].get_ylabel() == "speed [r/min]"
 
 
+@pytest.mark.parametrize("width", [1, 2, 7, 24, 25, 300])
+def test_moving_mean_equals_numpy_convolve_same(width):
+    """The whirl figure's window mean is numpy's 'same' convolution with a box, NaN windows
+    included, in O(n)."""
+    from rotordrop.plots.figures import moving_mean
+
+    a = np.random.default_rng(width).normal(500.0, 50.0, 301)
+    a[[40, 41, 200]] = np.nan
+    expected = np.convolve(a, np.ones(width) / width, mode="same")
+    np.testing.assert_allclose(moving_mean(a, width), expected, rtol=1e-12, atol=1e-9)
+
+
 def test_whirl_rate_read_in_chunks_equals_the_whole_record(tmp_path):
     from rotordrop.plots.figures import _whirl_ratio
 

@@ -288,6 +288,21 @@ def plot_housing_force(ds: xr.Dataset) -> Figure:
     return fig
 
 
+def moving_mean(a: np.ndarray, width: int) -> np.ndarray:
+    """`numpy.convolve(a, ones(width) / width, mode="same")` (samples beyond the ends count as
+    0; a window with a NaN is NaN) from cumulative sums: O(n), where the convolution is
+    O(n · width) (the whirl figure's windows are 1 % of the run: 30 000 samples for 50 min)."""
+    n = a.size
+    bad = ~np.isfinite(a)
+    total = np.concatenate(([0.0], np.cumsum(np.where(bad, 0.0, a))))
+    nans = np.concatenate(([0], np.cumsum(bad)))
+    i = np.arange(n)
+    hi, lo = np.minimum(n, i + (width - 1) // 2 + 1), np.maximum(0, i - width // 2)
+    out = (total[hi] - total[lo]) / width
+    out[nans[hi] > nans[lo]] = np.nan
+    return out
+
+
 def _whirl_ratio(ds: xr.Dataset, bearing: str, width: int, keep: slice, chunk: int | None = None) -> np.ndarray:
     """The orbit's turning rate, averaged over `width` samples, over the spin speed, at the
     samples `keep` of the run: computed from every sample (a thinned orbit aliases), one chunk
@@ -295,12 +310,11 @@ def _whirl_ratio(ds: xr.Dataset, bearing: str, width: int, keep: slice, chunk: i
     from .reading import CHUNK_SAMPLES, read_chunks
 
     b = _bearings(ds).index(bearing)
-    kernel = np.ones(width) / width
     out = []
     for start, stop, blk in read_chunks(ds, ("orbit_rel_x", "orbit_rel_y", "rotor_speed"), chunk or CHUNK_SAMPLES, width + 1):
         x, y, spin = blk["orbit_rel_x"][:, b], blk["orbit_rel_y"][:, b], blk["rotor_speed"]
         rate = np.gradient(np.unwrap(np.arctan2(y, x)), blk["time"])
-        ratio = np.convolve(rate, kernel, mode="same") / np.where(np.abs(spin) > 1e-9, spin, np.nan)
+        ratio = moving_mean(rate, width) / np.where(np.abs(spin) > 1e-9, spin, np.nan)
         first = -(-start // keep.step) * keep.step  # the first kept sample >= start
         own = np.arange(first, stop, keep.step) - start + blk["offset"]
         out.append(ratio[own])

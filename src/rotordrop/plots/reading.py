@@ -39,13 +39,13 @@ def thinned(ds: xr.Dataset, max_samples: int, names=None, peaks=()) -> xr.Datase
     size = k * max(1, CHUNK_SAMPLES // k)  # blocks hold whole strides
     timed = [v for v in names if "time" in ds[v].dims]
     columns = {}
-    for v in timed or ["time"]:  # one variable at a time: a block of all of them is ~100 MB
-        parts, times = [], []
-        for _, _, blk in read_chunks(ds, [v] if v != "time" else [], size):
-            a = blk[v]  # below, a copy: a view would keep the whole block
-            parts.append(_window_max(a, k) if v in peaks else a[::k].copy())
-            times.append(blk["time"][::k].copy())
-        columns[v], columns["time"] = parts, times
+    for v in ["time", *timed]:  # one variable at a time: a block of all of them is ~100 MB
+        column = ds[v].variable.transpose("time", ...)
+        parts = []
+        for lo in range(0, n, size):
+            a = np.asarray(column[lo : lo + size].values, dtype=float)
+            parts.append(_window_max(a, k) if v in peaks else a[::k].copy())  # a view keeps a
+        columns[v] = parts
     data = {}
     for v in names:
         dims = ds[v].dims

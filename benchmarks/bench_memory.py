@@ -10,7 +10,9 @@ the verdict's variables) are written to a new results.nc, block by block, the sa
 preset's 1 kHz: a 50 min spin-down). Then, in a fresh process, what `rotordrop run` does after
 the integration of a streamed run (simulate.py): the verdict's variables derived from the lazily
 read file and appended to it, the file reopened lazily, `summarize_run`, the assessment and
-(`--figures`) the figures, each stage in its own process, printing its peak resident memory.
+(`--figures`) the figures, each stage in its own process, printing its peak resident memory:
+the process's (`ru_maxrss`, which the imports' transient may set) and the stage's own (Linux's
+`VmHWM`, restarted after the imports).
 
 The file's samples repeat, so its metrics mean nothing; the memory is the point. Run it with
 another checkout's interpreter (`/path/to/other/.venv/bin/python benchmarks/bench_memory.py

@@ -43,6 +43,17 @@ def test_long_spindown_preset_is_averaged_and_stops_before_its_cap():
     assert 400 < t < 0.5 * d.duration
 
 
+def test_unassisted_spindown_preset_has_no_brake_and_a_cap_the_bearings_drag_meets():
+    sc = load_scenario("Pang2023-spindown-unassisted")
+    d, long = sc.drop, load_scenario("Pang2023-spindown-long")
+    assert d.drive_torque == 0 and sc.solver.averaging == long.solver.averaging
+    assert sc.solver.stream and d.stop_speed == pytest.approx(1000 * math.pi / 30)
+    # the windage alone, Ω(t) = Ω0 / (1 + c_d Ω0 t / Jp): 12 700 s, beyond the cap; the
+    # bearings' drag makes it the measured 1 668 s (docs/coastdown.md)
+    windage = sc.rotor.polar_inertia / d.drag_coefficient * (1 / d.stop_speed - 1 / d.speed)
+    assert 2 * 1668 < d.duration < windage
+
+
 def _whirling(n=3001, rate=1e3, seed=0):
     """A rotor whirling forward at 0.24 × its spin on the bore, slowing linearly; one pressure spike."""
     sc = load_scenario("Pang2023-coastdown")

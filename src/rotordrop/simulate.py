@@ -512,8 +512,14 @@ class _NetCDFStream:
         """The verdict's variables, one module at a time: each module's written (and dropped)
         before the next is derived from the file, which then holds them, so only one module's
         variables are ever in memory."""
-        for module in verdict.MODULES:
-            self.append(verdict.derive(self.dataset(), scenario, modules=(module,)))
+        import dask
+
+        # one thread: h5py reads and the stream's writes take a lock anyway, and each of dask's
+        # worker threads kept its own malloc arena of freed blocks (+40 MB of the damage
+        # module's two reads on a 1.67 M-sample run; docs/coastdown.md, "Memory")
+        with dask.config.set(scheduler="synchronous"):
+            for module in verdict.MODULES:
+                self.append(verdict.derive(self.dataset(), scenario, modules=(module,)))
 
     def finish(self, run: Integration):
         """The last samples, the solver's outcome, and ``complete = 1``."""

@@ -30,7 +30,7 @@ def thinned(ds: xr.Dataset, max_samples: int, names=None, peaks=()) -> xr.Datase
     the variables `names` along time (None: all), and of those in `peaks` the largest finite
     value of the k samples each one stands for (a peak a stride would skip stays in the figure).
     Read one variable and one block at a time, in whole blocks (contiguous reads of a lazily
-    opened results.nc); `ds` itself when it is short enough and has no peaks to take."""
+    opened results.nc); `ds[names]` itself when it is short enough."""
     n = ds.sizes.get("time", 0)
     k = stride(n, max_samples)
     names = [v for v in (ds.data_vars if names is None else names) if v in ds.variables]
@@ -44,7 +44,8 @@ def thinned(ds: xr.Dataset, max_samples: int, names=None, peaks=()) -> xr.Datase
         parts = []
         for lo in range(0, n, size):
             a = np.asarray(column[lo : lo + size].values, dtype=float)
-            parts.append(_window_max(a, k) if v in peaks else a[::k].copy())  # a view keeps a
+            # copied: a view of every k-th sample would keep the whole block
+            parts.append(_window_max(a, k) if v in peaks else a[::k].copy())
         columns[v] = parts
     data = {}
     for v in names:

@@ -54,6 +54,17 @@ def test_unassisted_spindown_preset_has_no_brake_and_a_cap_the_bearings_drag_mee
     assert 2 * 1668 < d.duration < windage
 
 
+def test_a_day_long_cap_is_refused_only_where_the_run_cannot_project():
+    """A cap beyond drop.duration / solver.max_step steps is refused up front for a resolved run
+    (it could never finish), not for an averaged one, whose projected stretches take no steps."""
+    from rotordrop.errors import InputError
+
+    day = {"drop.duration": "86400 s"}
+    assert load_scenario("Pang2023-spindown-unassisted", day).drop.duration == 86400.0
+    with pytest.raises(InputError, match="solver.max_step"):
+        load_scenario("Pang2023-spindown-unassisted", day | {"solver.averaging.enabled": False})
+
+
 def _whirling(n=3001, rate=1e3, seed=0):
     """A rotor whirling forward at 0.24 × its spin on the bore, slowing linearly; one pressure spike."""
     sc = load_scenario("Pang2023-coastdown")

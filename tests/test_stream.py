@@ -16,6 +16,7 @@ def test_streamed_results_equal_the_in_memory_ones(tmp_path, monkeypatch):
     a = simulate(sc)
     b = simulate(sc, stream_to=tmp_path / "results.nc")
     assert b.dataset.sizes == a.dataset.sizes
+    assert "time" not in b.dataset.xindexes  # read lazily without an index (open_results)
     for name in ("time", "rotor_z", "axial_force", "radial_force", "ring_speed", "energy_residual"):
         np.testing.assert_array_equal(b.dataset[name].values, a.dataset[name].values)
     assert b.summary == a.summary | {"wall_time_s": b.summary["wall_time_s"]}

@@ -263,8 +263,9 @@ def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None
 
     With `stream_to` (a path), the samples are written to that results.nc block by block as the
     run goes and never held in memory together (long coast-downs); `Result.dataset` then reads
-    that file lazily, its time without an index (`open_results`). The file is flushed after every block and carries ``complete = 0`` until
-    the run closes it: a killed run leaves a readable file up to its last block.
+    that file lazily, its time without an index (`open_results`). The file is flushed after
+    every block and carries ``complete = 0`` until the run closes it: a killed run leaves a
+    readable file up to its last block.
 
     Raises InputError for bad input, OutputError (before the integration where it can be
     known) for a stream target that cannot be written, SolverError (with `.partial`) if the

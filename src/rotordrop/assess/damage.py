@@ -257,8 +257,10 @@ class _Bearing:
                 meta[n_tp] = (start - 1, prev[1])
                 yield prev[0]
 
-        rows = array("d")  # 32 B per cycle: a list of tuples took ~150 (a locked ring's whirl
-        for rng, _, count, i0, i1 in rainflow.extract_cycles(turning_values()):  # has 0.1/sample)
+        # a flat array, 32 B per cycle (a list of tuples took ~150 B): a ring locked to its whirl
+        # has ~0.1 standing cycles per sample (docs/coastdown.md, "Memory")
+        rows = array("d")
+        for rng, _, count, i0, i1 in rainflow.extract_cycles(turning_values()):
             (_, a0), (s1, a1) = meta[i0], meta[i1]
             if abs(a1 - a0) < self.max_turn:
                 rows.extend((s1, rng, count, abs(a1 - a0)))

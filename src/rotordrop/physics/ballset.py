@@ -10,8 +10,26 @@ import numba
 
 
 @numba.njit(cache=True)
-def ball_set_load(dx, dy, dz, vx, vy, vz, psi_c, psi_dot, Z, A, alpha0, K_n, c_ball, P_d,
-                  preload, two_rows, angular, q_out):
+def ball_set_load(
+    dx,
+    dy,
+    dz,
+    vx,
+    vy,
+    vz,
+    psi_c,
+    psi_dot,
+    Z,
+    A,
+    alpha0,
+    K_n,
+    c_ball,
+    P_d,
+    preload,
+    two_rows,
+    angular,
+    q_out,
+):
     """Ball forces on the inner ring of one bearing (one or two rows).
 
     Inputs (SI):
@@ -74,12 +92,16 @@ def ball_set_load(dx, dy, dz, vx, vy, vz, psi_c, psi_dot, Z, A, alpha0, K_n, c_b
             s = -1.0 if row == 0 else 1.0
             if angular != 0:
                 a_ax = s * dz + preload
-                A1 = A * sin0 + a_ax
-                A2 = A * cos0 + d_r
-                dist = math.sqrt(A1 * A1 + A2 * A2)
                 # δ = dist − A without the cancellation of two nearly equal lengths (µm
-                # against A ≈ 0.4 mm): dist² − A² = 2A(a sin α0 + δ_r cos α0) + a² + δ_r²
-                delta = (2.0 * A * (a_ax * sin0 + d_r * cos0) + a_ax * a_ax + d_r * d_r) / (dist + A)
+                # against A ≈ 0.4 mm): dist² − A² = 2A(a sin α0 + δ_r cos α0) + a² + δ_r²,
+                # whose sign is δ's (an unloaded ball costs no square root)
+                excess = 2.0 * A * (a_ax * sin0 + d_r * cos0) + a_ax * a_ax + d_r * d_r
+                delta = 0.0
+                if excess > 0.0:
+                    A1 = A * sin0 + a_ax
+                    A2 = A * cos0 + d_r
+                    dist = math.sqrt(A1 * A1 + A2 * A2)
+                    delta = excess / (dist + A)
                 if delta <= 0.0:
                     if store:
                         q_out[row * Z + j] = 0.0
@@ -125,5 +147,7 @@ def ball_set_load(dx, dy, dz, vx, vy, vz, psi_c, psi_dot, Z, A, alpha0, K_n, c_b
     fx = rx0 + rx1
     fy = ry0 + ry1
     fz = rz0 + rz1
-    P_rows = math.sqrt(rx0 * rx0 + ry0 * ry0 + rz0 * rz0) + math.sqrt(rx1 * rx1 + ry1 * ry1 + rz1 * rz1)
+    P_rows = math.sqrt(rx0 * rx0 + ry0 * ry0 + rz0 * rz0) + math.sqrt(
+        rx1 * rx1 + ry1 * ry1 + rz1 * rz1
+    )
     return fx, fy, fz, V, P_damp, P_kin, P_rows, q_max

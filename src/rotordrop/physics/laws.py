@@ -137,6 +137,16 @@ def impact_speed(g, gap):
 
 
 # --------------------------------------------------------------------------- contact
+@numba.njit(cache=True, inline="always")
+def power(delta, n):
+    """delta**n, with the Hertz exponents 1.5 and 2.5 through a square root (pow costs ~4×)."""
+    if n == 1.5:
+        return delta * math.sqrt(delta)
+    if n == 2.5:
+        return delta * delta * math.sqrt(delta)
+    return delta**n
+
+
 @numba.njit(cache=True)
 def contact_force(law, delta, delta_dot, k, n, c, e, v_ref, d_max):
     """Normal contact force of law id ``law``.
@@ -170,23 +180,23 @@ def contact_force(law, delta, delta_dot, k, n, c, e, v_ref, d_max):
         fe = k * delta
         f = fe + c * delta_dot
     elif law == CONTACT_POWER:
-        fe = k * delta**n
+        fe = k * power(delta, n)
         f = fe + c * delta_dot
     elif law == CONTACT_HUNT_CROSSLEY:
-        fe = k * delta**n
+        fe = k * power(delta, n)
         alpha = (1.0 - e) / v_ref
         f = fe * (1.0 + 1.5 * alpha * delta_dot)
     elif law == CONTACT_LANKARANI_NIKRAVESH:
-        fe = k * delta**n
+        fe = k * power(delta, n)
         f = fe * (1.0 + 0.75 * (1.0 - e * e) * delta_dot / v_ref)
     elif law == CONTACT_FLORES:
-        fe = k * delta**n
+        fe = k * power(delta, n)
         f = fe * (1.0 + 8.0 * (1.0 - e) / (5.0 * e) * delta_dot / v_ref)
     elif law == CONTACT_GONTHIER:
-        fe = k * delta**n
+        fe = k * power(delta, n)
         f = fe * (1.0 + (1.0 - e * e) / e * delta_dot / v_ref)
     elif law == CONTACT_IMPACT or law == CONTACT_PALMGREN_LINE:
-        fe = k * delta**n
+        fe = k * power(delta, n)
         f = fe + step(delta, 0.0, 0.0, d_max, c) * delta_dot
     else:
         raise ValueError("unknown contact law id")
@@ -203,7 +213,7 @@ def contact_potential(law, delta, k, n):
         return 0.0
     if law == CONTACT_KELVIN:
         return 0.5 * k * delta * delta
-    return k * delta ** (n + 1.0) / (n + 1.0)
+    return k * power(delta, n + 1.0) / (n + 1.0)
 
 
 @numba.njit(cache=True, inline="always")

@@ -16,7 +16,9 @@ body) that returns tuples of scalars (no allocation). Per bearing: `ring_state`,
 the rotor (§2) with `amb_load` (§4) and `unbalance_load` (§2.1). Running sums (the rotor's
 load, the energies) are handed through the parts and returned, so every sum adds its terms in
 the same order as before the split (the results are bit-identical to the one-function
-kernel).
+kernel). The contacts' and the lumped support's elastic potentials are summed only when
+observing: the derivative does not use them, and their powers were 15 % of its time in a
+whirl. Hertz exponents 1.5 and 2.5 go through a square root (`laws.power`), not pow.
 
 Numba gives every array handed to an inlined part a reference-count pair (an atomic
 increment and decrement). It prunes the pair when the part is done with the array before it
@@ -52,7 +54,12 @@ import numba
 import numpy as np
 
 from ..physics.ballset import ball_set_load
-from ..physics.laws import contact_force_block, contact_potential_block, friction_coefficient_block
+from ..physics.laws import (
+    contact_force_block,
+    contact_potential_block,
+    friction_coefficient_block,
+    power,
+)
 
 # fmt: off
 from .layout import (
@@ -189,7 +196,8 @@ def bore_contact(p, o, pose, motion, ring, rotor_load, potential, want):
         fn, fel = contact_force_block(p, o + B_RC, delta, ddot)
         fn /= slices
         fel /= slices
-        potential += contact_potential_block(p, o + B_RC, delta) / slices
+        if want:  # the potential is an observable: unused by the derivative
+            potential += contact_potential_block(p, o + B_RC, delta) / slices
         # friction from the tangential slip: circumferential and axial
         ffx, ffy, ffz, slip, mu = contact_friction(
             p, o + B_RF, fn, svx - ddot * nx, svy - ddot * ny, svz
@@ -269,7 +277,8 @@ def face_contact(p, o, pose, motion, ring, rotor_load, ring_load, potential, see
             fn, fel = contact_force_block(p, o + B_AC, delta, ddot)
             fn *= weight
             fel *= weight
-            potential += weight * contact_potential_block(p, o + B_AC, delta)
+            if want:
+                potential += weight * contact_potential_block(p, o + B_AC, delta)
             # friction from the in-plane slip (the normal is z)
             ffx, ffy, _, slip, mu = contact_friction(
                 p, o + B_AF, fn, pvx - (vxb - wb * qy), pvy - (vyb + wb * qx), 0.0
@@ -338,7 +347,7 @@ def ring_in_housing(p, o, ring, housing):
 
 
 @inlined
-def lumped_support(k_radial, c_radial, k_axial, c_axial, has_axial, rel, potential):
+def lumped_support(k_radial, c_radial, k_axial, c_axial, has_axial, rel, potential, want):
     """Nonlinear spring-damper between ring and housing (docs/model.md §8): radial
     F = max(K_r δ^1.5 + C_r δ̇, 0) along the radial displacement, axial
     −sign(δ_z) K_a |δ_z|^1.5 − C_a δ̇_z with an axial DOF; potential K δ^2.5/2.5. `rel` is the
@@ -355,18 +364,20 @@ def lumped_support(k_radial, c_radial, k_axial, c_axial, has_axial, rel, potenti
         nx = dxr / dr
         ny = dyr / dr
         rdot = dvx * nx + dvy * ny
-        fel = k_radial * dr**1.5
+        fel = k_radial * power(dr, 1.5)
         fr = max(fel + c_radial * rdot, 0.0)
         fsx = -fr * nx
         fsy = -fr * ny
-        potential += k_radial * dr**2.5 / 2.5
+        if want:
+            potential += k_radial * power(dr, 2.5) / 2.5
         p_damping += (fr - fel) * rdot
         load += fr
     if has_axial:
         adz = abs(dzr)
-        fel = k_axial * adz**1.5
+        fel = k_axial * power(adz, 1.5)
         fsz = -math.copysign(fel, dzr) - c_axial * dvz
-        potential += k_axial * adz**2.5 / 2.5
+        if want:
+            potential += k_axial * power(adz, 2.5) / 2.5
         p_damping += c_axial * dvz * dvz
         load += abs(fsz)
     return fsx, fsy, fsz, potential, p_damping, load
@@ -622,7 +633,14 @@ def evaluate(t, state, p, dy, obs):
             potential += v_balls
         elif support == SUPPORT_LUMPED:
             fsx, fsy, fsz, potential, p_support, load = lumped_support(
-                p[o + B_LKR], p[o + B_LCR], p[o + B_LKA], p[o + B_LCA], has_axial, rel, potential
+                p[o + B_LKR],
+                p[o + B_LCR],
+                p[o + B_LKA],
+                p[o + B_LCA],
+                has_axial,
+                rel,
+                potential,
+                want,
             )
             support_force = (fsx, fsy, fsz)
             qmax = math.sqrt(fsx * fsx + fsy * fsy + fsz * fsz)

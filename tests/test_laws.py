@@ -160,6 +160,19 @@ def test_potential_is_integral_of_elastic_force(law):
         assert dV == pytest.approx(Fe, rel=1e-7)
 
 
+@pytest.mark.parametrize("n", [1.0, 1.5, 2.5, L.PALMGREN_EXPONENT, 1.0 + L.PALMGREN_EXPONENT])
+def test_power_is_pow_to_rounding(n):
+    """laws.power takes the Hertz exponents through a square root: equal to ** within one
+    rounding, and exactly ** for every other exponent."""
+    delta = np.geomspace(1e-12, 1e-2, 997)
+    got = np.array([L.power(d, n) for d in delta])
+    want = np.array([float(d) ** n for d in delta])  # libm's pow, as the compiled kernel's
+    if n in (1.5, 2.5):
+        np.testing.assert_allclose(got, want, rtol=4.5e-16, atol=0.0)
+    else:
+        np.testing.assert_array_equal(got, want)
+
+
 def test_unknown_law_raises():
     with pytest.raises(ValueError):
         L.contact_force.py_func(99, 1e-5, 0.0, 1.0, 1.0, 0.0, 1.0, 1.0, 1.0)

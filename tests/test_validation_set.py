@@ -13,11 +13,7 @@ from rotordrop.validation import SCENARIOS, compare, failures
 #: energy residual, the rest are metric names
 KNOWN_MISSES: dict[str, set[str]] = {
     "tilted, synchronous start": {"peak_axial_force_N"},
-    "tilted, static start": {
-        "orbit_max_radius_upper_m",
-        "peak_radial_force_upper_N",
-        "ring_spinup_time_upper_s",
-    },
+    "tilted, static start": {"orbit_max_radius_upper_m", "ring_spinup_time_upper_s"},
     "30 kg at 12 000 r/min, centric": {
         "orbit_max_radius_upper_m",
         "peak_radial_force_lower_N",

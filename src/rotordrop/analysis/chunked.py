@@ -26,6 +26,7 @@ __all__ = [
     "first_index",
     "at",
     "time_mean",
+    "block_size",
     "blockwise",
     "time_chunks",
 ]
@@ -178,6 +179,14 @@ def time_chunks(ds: xr.Dataset):
     return None
 
 
+def block_size(ds: xr.Dataset) -> int:
+    """The samples per block of `blockwise`: the dataset's own dask chunks along time when it is
+    read lazily, CHUNK_SAMPLES in memory. A pass that must see the same blocks (a carry per
+    block) reads with this size."""
+    chunks = time_chunks(ds)
+    return chunks[0] if chunks and ds.sizes["time"] else CHUNK_SAMPLES
+
+
 def blockwise(ds: xr.Dataset, part, shape: tuple = (), dtype=float):
     """A series over the samples of `ds`, built block by block: `part(k, start, stop)` returns
     block k, samples [start, stop), as an array of shape (stop - start, *shape). On a lazily
@@ -185,9 +194,7 @@ def blockwise(ds: xr.Dataset, part, shape: tuple = (), dtype=float):
     computed where it is written (so no whole series is ever in memory; dask is imported only
     then), a block reading the dataset inside its task on dask's synchronous scheduler; on a
     dataset in memory it is computed now, CHUNK_SAMPLES at a time."""
-    n, chunks = ds.sizes["time"], time_chunks(ds)
-    lazy = chunks is not None
-    size = chunks[0] if lazy and n else CHUNK_SAMPLES
+    n, lazy, size = ds.sizes["time"], time_chunks(ds) is not None, block_size(ds)
     bounds = [(k, s, min(n, s + size)) for k, s in enumerate(range(0, n, size))]
     if not bounds:
         return np.zeros((0, *shape), dtype)

@@ -337,8 +337,7 @@ def derive(ds, scenario) -> dict[str, xr.DataArray]:
     series; on a lazily read (dask) dataset the series is lazy, one task per block of the
     dataset's own chunks, computed where it is written (dask is imported only then)."""
     nb = ds.sizes["bearing"]
-    chunks = chunked.time_chunks(ds)  # the blocks of chunked.blockwise below
-    size = chunks[0] if chunks and ds.sizes["time"] else None
+    size = chunked.block_size(ds)  # the blocks of chunked.blockwise below: a carry per block
     names = _load_names(ds)
     bearings, sources = [], []
     for b, (tb, data, rows) in enumerate(_bearings(scenario)):

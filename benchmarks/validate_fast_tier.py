@@ -17,17 +17,7 @@ import json
 
 from _common import fmt_table  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
-from rotordrop.validation import ENERGY_TARGET, SCENARIOS, TARGET, compare, failures
-
-
-def _rows(result):
-    for i, r in enumerate(result["rows"]):
-        yield [result["scenario"] if i == 0 else "", r["metric"], f"{r['fast']:.6g}",
-               f"{r['reference']:.6g}", f"{100 * r['error']:+.2f} %",
-               f"{100 * r['spread']:+.2f} %" + (" *" if r["chaotic"] else "")]
-    yield ["", "energy residual / dissipated", f"{result['energy_residual_fast']:.1e}",
-           f"{result['energy_residual_reference']:.1e}", "", ""]
-    yield ["", "wall time (s)", f"{result['wall_fast_s']:.2f}", f"{result['wall_reference_s']:.1f}", "", ""]
+from rotordrop.validation import SCENARIOS, TABLE_HEAD, claim_text, compare, table_rows
 
 
 def main(argv=None):
@@ -39,13 +29,12 @@ def main(argv=None):
     a = ap.parse_args(argv)
     fast = dict(kv.split("=", 1) for kv in a.set)
     results = [compare(name, fast) for name in (a.only or SCENARIOS)]
-    head = ["scenario", "metric", "fast tier", "reference", "error", "ref. spread"]
-    rows = [row for res in results for row in _rows(res)]
+    head = list(TABLE_HEAD)
+    rows = [row for res in results for row in table_rows(res)]
     print(fmt_table(head, rows))
-    bad = {res["scenario"]: failures(res) for res in results}
-    print(f"\ntarget: every non-chaotic metric within {100 * TARGET:g} %, energy residual <= {ENERGY_TARGET:g}")
-    for name, b in bad.items():
-        print(f"  {name}: {'met' if not b else 'MISSED ' + '; '.join(f'{k} {v}' for k, v in b.items())}")
+    print()
+    for res in results:
+        print(f"  {res['scenario']}: {claim_text(res)}")
     if a.markdown:
         with open(a.markdown, "w") as fh:
             fh.write("| " + " | ".join(head) + " |\n|" + "---|" * len(head) + "\n")

@@ -1,4 +1,4 @@
-"""Command line: `rotordrop run | presets | show | fields | bearing | bearings | sweep | paper | report`."""
+"""Command line: `rotordrop run | presets | show | fields | bearing | bearings | sweep | assess | verify | paper | report`."""
 
 from __future__ import annotations
 
@@ -397,6 +397,67 @@ def assess(
     console.print(verdict_text(report), highlight=False, soft_wrap=True)
     console.print(f"ensemble written to [bold]{path}[/] (ensemble.json, ensemble_cases.csv, ensemble_margins.png)")
     if check and not report["passed"]:
+        raise typer.Exit(3)
+
+
+@app.command()
+@_user_errors
+def verify(
+    scenario: str = typer.Argument(DEFAULT_PRESET, help="preset name or scenario TOML file"),
+    set_: list[str] | None = typer.Option(None, "--set", help="override a field: path=value, e.g. drop.duration=0.2"),
+    workers: int | None = typer.Option(None, "--workers", help="processes (default: all cores)"),
+    executor: str = typer.Option("processes", "--executor", help="serial | processes | dask"),
+    json_out: Path | None = typer.Option(None, "--json", help="also write the comparison to this file"),
+    check: bool = typer.Option(False, "--check", help="exit 3 when the accuracy claim is missed"),
+):
+    """Check the solver on your scenario: run it with its own solver settings and with the
+    tight references of the validation set (five drops; docs/solver.md §5), and print every
+    metric against the reference, the chaotic ones marked *, and whether the accuracy claim
+    holds (every non-chaotic metric within 2 %, energy residual <= 1e-3).
+
+    Exit status: 0 done (whatever the outcome, unless --check); 1 a run failed; 2 bad input;
+    3 with --check, the claim is missed on this scenario."""
+    import json
+
+    from .display import title
+    from .fsutil import atomic_write_text
+    from .inputfiles import check_output_dir
+    from .validation import TABLE_HEAD, claim_text, failures, table_rows
+    from .validation import verify as compare_runs
+
+    if json_out is not None:
+        check_output_dir(json_out.parent, "--json")
+        if json_out.is_dir():
+            raise InputError("--json", str(json_out), "a file to write, not a directory")
+
+    def start(sc) -> None:
+        console.print(f"[bold]{escape(title(sc.name, sc.overrides))}[/]: the solver as given "
+                      f"({sc.solver.method}) against the references, five drops",
+                      highlight=False, soft_wrap=True)
+
+    def done(run: str, wall: float) -> None:
+        console.print(f"  {run}: done in {wall:.1f} s", highlight=False)
+
+    try:
+        result = compare_runs(scenario, _overrides(set_), executor=executor, workers=workers,
+                              on_start=start, on_done=done)
+    except SolverError as exc:
+        err_console.print(f"[bold red]solver failed:[/] {exc}", highlight=False, soft_wrap=True)
+        raise typer.Exit(1) from None
+    table = Table(title=escape(f"{result['scenario']}: the solver as given against the reference"))
+    for i, head in enumerate(TABLE_HEAD[1:]):
+        table.add_column(head, justify="left" if i == 0 else "right")
+    for row in table_rows(result):
+        table.add_row(*map(escape, row[1:]))
+    wide = console if console.is_terminal else Console(width=160)  # a pipe: rows unwrapped
+    wide.print(table)
+    if json_out is not None:
+        json_out.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(json_out, json.dumps(result, indent=1))
+    missed = bool(failures(result))
+    console.print(f"[bold {'red' if missed else 'green'}]{escape(claim_text(result))}[/]",
+                  highlight=False, soft_wrap=True)
+    if check and missed:
         raise typer.Exit(3)
 
 

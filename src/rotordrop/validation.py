@@ -14,11 +14,13 @@ setting makes, no fast setting can be held to it, and it is kept out of the accu
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import math
 import time
 
+from .errors import SolverError
 from .scenario import load_scenario
 from .simulate import simulate
 from .solve.model import build_model
@@ -211,7 +213,6 @@ def verify(
 
     Raises InputError for bad input before any drop runs, SolverError when a run fails (its
     message names which)."""
-    from .errors import SolverError
     from .studies.executors import Task, execute
 
     overrides = dict(overrides or {})
@@ -224,13 +225,14 @@ def verify(
     outcomes = execute(tasks, _verify_case, executor, workers=workers)  # checks its arguments
     if on_start is not None:
         on_start(scenario)
-    for out in outcomes:
-        label = VERIFY_RUNS[out["index"]]
-        if out["status"] != "ok":
-            raise SolverError(f"{name}, {label}: {out['error']}")
-        runs[out["index"]] = (out["metrics"], out["wall_time_s"])
-        if on_done is not None:
-            on_done(label, out["wall_time_s"])
+    with contextlib.closing(outcomes):  # a failed run: the others are not waited for
+        for out in outcomes:
+            label = VERIFY_RUNS[out["index"]]
+            if out["status"] != "ok":
+                raise SolverError(f"{name}, {label}: {out['error']}")
+            runs[out["index"]] = (out["metrics"], out["wall_time_s"])
+            if on_done is not None:
+                on_done(label, out["wall_time_s"])
     return _compared(name, runs[0], runs[1], [r[0] for r in runs[2:]])
 
 

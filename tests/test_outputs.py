@@ -334,7 +334,8 @@ def test_an_ok_run_summary_carries_its_status(tmp_path):
 
 
 def test_garbage_after_a_blow_up_stays_out_of_the_metrics():
-    sc = load_scenario("Pang2023-centric", {"solver.max_steps": 400, "drop.duration": 0.05})
+    # stopped at 17 ms: past the first impact's peak (8.1 ms), so the clean metrics hold it
+    sc = load_scenario("Pang2023-centric", {"solver.max_steps": 1200, "drop.duration": 0.05})
     with pytest.raises(SolverError) as exc:
         simulate(sc)
     ds = exc.value.partial.dataset.load()

@@ -152,11 +152,13 @@ def test_energy_audit_per_step_holds_the_fast_tiers_residual():
     """The rosw tier's energy audit per step (solver.energy_rtol, docs/solver.md §5.1) bounds
     what the steps add to the residual: held at 2e-4, the first 0.1 s of the eccentric drop
     (impact, rubbing, spin-up) closes to 1.2e-5 of the dissipated energy, 10x better than
-    without it (measured)."""
+    without it (measured). At atol 1e-8, the long runs' tolerance, where the truncation error
+    the audit holds is large enough to see; at the drops' 1e-10 the norm alone closes it to
+    2.1e-5 (1.0e-5 held)."""
     from rotordrop.scenario import load_scenario
 
     def residual(energy_rtol):
-        over = {"drop.duration": 0.1, "solver.energy_rtol": energy_rtol}
+        over = {"drop.duration": 0.1, "solver.energy_rtol": energy_rtol, "solver.atol": 1e-8}
         return simulate(load_scenario("Pang2023", over)).summary["energy_residual_relative"]
 
     held, free = residual(2e-4), residual(None)
@@ -165,7 +167,7 @@ def test_energy_audit_per_step_holds_the_fast_tiers_residual():
 
 
 def test_fast_tier_matches_the_reference():
-    """The shipped solver settings (rosw, atol 1e-8, stale Jacobians) against the reference
+    """The shipped solver settings (rosw, atol 1e-10, stale Jacobians) against the reference
     over the hard part of the eccentric drop (impact, rubbing, mid spin-up at 0.1 s).
 
     Measured (docs/solver.md): peak forces within 0.03 %, the rotor speed within 1e-5, the

@@ -12,13 +12,7 @@ from rotordrop.validation import SCENARIOS, compare, failures
 #: scenario → the criteria the shipped tier misses today (docs/solver.md §5); "energy" is the
 #: energy residual, the rest are metric names
 KNOWN_MISSES: dict[str, set[str]] = {
-    "tilted, synchronous start": {"peak_axial_force_N"},
     "tilted, static start": {"orbit_max_radius_upper_m", "ring_spinup_time_upper_s"},
-    "30 kg at 12 000 r/min, centric": {
-        "orbit_max_radius_upper_m",
-        "peak_radial_force_lower_N",
-        "peak_radial_force_upper_N",
-    },
 }
 
 

@@ -103,7 +103,8 @@ SCENARIOS: dict[str, tuple[str, dict]] = {
         "Pang2023-centric",
         {"environment.gravity_direction": [0.0, -1.0, 0.0], "drop.duration": 0.3},
     ),
-    # the default tier with its energy audit, which the coast-down preset turns off for its 60 s
+    # the coast-down's own tier (atol 1e-8) with the default energy audit, which the coast-down
+    # preset turns off for its 60 s
     "coast-down, first 2 s": (
         "Pang2023-coastdown",
         {"drop.duration": 2.0, "solver.stream": False, "solver.energy_rtol": 2e-3},

@@ -409,10 +409,10 @@ class Solver(_Model):
         "allows on a spin of 2000 rad/s; none: rtol like the other states (docs/solver.md §5)")
     energy_rtol: Annotated[Number, Positive, Plausible(1e-6, 0.1)] | None = Field(
         2.0e-3, description="rosw: what a step may add to the energy residual, as a share of the mean power "
-        "dissipated so far times the step (the audit then closes to ~0.1-0.5 of it: 2e-3 keeps it "
+        "dissipated so far times the step (the audit then closes to ~0.01-0.5 of it: 2e-3 keeps it "
         "under 1e-3 of the dissipated energy); none: no energy audit per step (docs/solver.md §5.1)")
     atol: Annotated[Number, Positive, Plausible(1e-15, 1e-3)] = Field(
-        1.0e-8, description="absolute tolerance on positions (m); angles, rates and spins scaled to match")
+        1.0e-10, description="absolute tolerance on positions (m); angles, rates and spins scaled to match")
     jacobian_reuse: Annotated[Count, Field(ge=1, le=100)] = Field(
         12, description="rosw: steps between Jacobian refreshes (a W-method keeps its order with a stale one)")
     max_step: Annotated[Time, Positive, Plausible(1e-9, 1.0)] = 1.0e-4

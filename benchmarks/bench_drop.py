@@ -102,10 +102,10 @@ def compare_to_reference(preset: str) -> list:
     speed is not bought with accuracy silently."""
     from rotordrop.scenario import load_scenario
     from rotordrop.simulate import simulate
+    from rotordrop.validation import REFERENCE
 
     fast = simulate(preset).summary
-    ref = simulate(load_scenario(preset, {"solver.method": "dopri5", "solver.rtol": 1e-8,
-                                          "solver.atol": 1e-11})).summary
+    ref = simulate(load_scenario(preset, REFERENCE)).summary  # the validation set's (docs/solver.md §5)
     return [(k, float(fast[k]), float(ref[k])) for k in ACCURACY_KEYS]
 
 
@@ -135,7 +135,7 @@ def main(argv=None) -> int:
         short = time_compiled(preset, args.repeats, bdur, warm=False)
         print(f"[{preset}] uncompiled RK45 baseline, {bdur} s horizon ...", file=sys.stderr, flush=True)
         base = run_baseline(preset, bdur)
-        print(f"[{preset}] tight reference (dopri5, rtol 1e-8, atol 1e-11) ...", file=sys.stderr, flush=True)
+        print(f"[{preset}] tight reference (the validation set's) ...", file=sys.stderr, flush=True)
         accuracy = compare_to_reference(preset)
         base_per_s = base["wall_s"] / base["duration_s"]
         full_per_s = full["wall_s"] / full["simulated_s"]
@@ -181,7 +181,7 @@ def main(argv=None) -> int:
                           f"{smin:g}x", f"{r['speedup']:.0f}x", ok(t["speedup_ok"])])
     print(fmt_table(theaders, trows, left=2))
     print()
-    print("accuracy of the timed settings against a tight reference (dopri5, rtol 1e-8, atol 1e-11), full drop")
+    print("accuracy of the timed settings against the validation set's tight reference (dopri5, rtol 1e-8, atol 1e-11, slip_atol 3e-8), full drop")
     aheaders = ["preset", "metric", "timed run", "reference", "difference"]
     arows = []
     for r in results:

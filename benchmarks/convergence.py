@@ -12,7 +12,8 @@ segment), for the tilted drop (`Pang2023`, eccentric 0.05°: the pad lands on it
 and the centric drop (`Pang2023-centric`, 0.5 s). One factor is varied at a time around the
 default (DEFAULT: 36 segments, 1 ring, 4 slices, phase 0).
 
-Every case runs with the reference integrator (dopri5, rtol 1e-8, atol 1e-10 m) on a 100 kHz
+Every case runs with the reference integrator (dopri5, rtol 1e-8, atol 1e-10 m, steps of up to
+100 µs) on a 100 kHz
 output grid (the peaks are read from the output samples; 20 kHz would put a 0.1 % sampling
 error on the sharpest radial peak). The default and the finest level (FINEST: 72/2/8) are rerun
 at rtol 1e-9, rtol 1e-10, atol 1e-11 and atol 1e-12: the largest change there is the metric's
@@ -57,6 +58,7 @@ REFERENCE = {
     "solver.method": "dopri5",
     "solver.rtol": 1e-8,
     "solver.atol": 1e-10,
+    "solver.max_step": 1e-4,  # not the presets' 20 µs: the study does not move with the shipped tier
     "solver.output_rate": 100_000,
 }
 SOLVER_CHECKS = (

@@ -1,6 +1,6 @@
 """The fast tier against a tight reference on the validation set (docs/solver.md §5).
 
-    python benchmarks/validate_fast_tier.py                  # every scenario (~10 min on 2 cores)
+    python benchmarks/validate_fast_tier.py                  # every scenario (~7 min on 2 cores)
     python benchmarks/validate_fast_tier.py --only "rigid supports"
     python benchmarks/validate_fast_tier.py --set solver.rtol=1e-7   # try other fast settings
     python benchmarks/validate_fast_tier.py --markdown table.md
@@ -17,6 +17,7 @@ import json
 
 from _common import fmt_table  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
+from rotordrop.scenario import parse_override
 from rotordrop.validation import SCENARIOS, TABLE_HEAD, claim_text, compare, table_rows
 
 
@@ -27,7 +28,7 @@ def main(argv=None):
     ap.add_argument("--markdown", help="also write the table as markdown")
     ap.add_argument("--json", help="also write the raw results")
     a = ap.parse_args(argv)
-    fast = dict(kv.split("=", 1) for kv in a.set)
+    fast = dict(parse_override(kv) for kv in a.set)  # as the CLI reads --set
     results = [compare(name, fast) for name in (a.only or SCENARIOS)]
     head = list(TABLE_HEAD)
     rows = [row for res in results for row in table_rows(res)]

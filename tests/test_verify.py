@@ -14,7 +14,8 @@ from rotordrop.validation import CHECKS, METRICS, TARGET, VERIFY_RUNS, verify
 runner = CliRunner()
 #: the centric preset's first 50 ms: the first axial impact and the rings' first spin-up
 SHORT = ["Pang2023-centric", "--set", "drop.duration=0.05", "--executor", "serial"]
-#: a solver far too loose for a drop: the error norm alone, at atol 1e-5 m and rtol 1e-3
+#: a solver far too loose for a drop: the error norm alone, at atol 1e-5 m and rtol 1e-3, with
+#: steps of up to 0.1 ms (the shipped 20 µs cap alone keeps these 50 ms within 0.04 %)
 LOOSE = [
     "--set",
     "solver.atol=1e-5",
@@ -24,6 +25,8 @@ LOOSE = [
     "solver.slip_atol=none",
     "--set",
     "solver.energy_rtol=none",
+    "--set",
+    "solver.max_step=0.1 ms",
 ]
 
 

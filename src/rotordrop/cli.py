@@ -422,7 +422,7 @@ def verify(
     from .display import title
     from .fsutil import atomic_write_text
     from .inputfiles import check_output_dir
-    from .validation import TABLE_HEAD, claim_text, failures, table_rows
+    from .validation import claim_text, failures
     from .validation import verify as compare_runs
 
     if json_out is not None:
@@ -444,13 +444,8 @@ def verify(
     except SolverError as exc:
         err_console.print(f"[bold red]solver failed:[/] {exc}", highlight=False, soft_wrap=True)
         raise typer.Exit(1) from None
-    table = Table(title=escape(f"{result['scenario']}: the solver as given against the reference"))
-    for i, head in enumerate(TABLE_HEAD[1:]):
-        table.add_column(head, justify="left" if i == 0 else "right")
-    for row in table_rows(result):
-        table.add_row(*map(escape, row[1:]))
     wide = console if console.is_terminal else Console(width=160)  # a pipe: rows unwrapped
-    wide.print(table)
+    wide.print(_verify_table(result))
     if json_out is not None:
         json_out.parent.mkdir(parents=True, exist_ok=True)
         atomic_write_text(json_out, json.dumps(result, indent=1))
@@ -459,6 +454,18 @@ def verify(
                   highlight=False, soft_wrap=True)
     if check and missed:
         raise typer.Exit(3)
+
+
+def _verify_table(result: dict) -> Table:
+    """`verify`'s comparison as a table: the rows of the validation set's table for one scenario."""
+    from .validation import TABLE_HEAD, table_rows
+
+    table = Table(title=escape(f"{result['scenario']}: the solver as given against the reference"))
+    for i, head in enumerate(TABLE_HEAD[1:]):
+        table.add_column(head, justify="left" if i == 0 else "right")
+    for row in table_rows(result):
+        table.add_row(*map(escape, row[1:]))
+    return table
 
 
 @app.command()

@@ -27,11 +27,14 @@ from .solve.model import build_model
 
 TARGET = 0.02  # relative, every non-chaotic metric
 ENERGY_TARGET = 1e-3  # |energy residual| / dissipated energy of the fast tier
+#: the tight reference; its steps are capped at 100 µs whatever the scenario's `solver.max_step`
+#: (the shipped tier's 20 µs), so that the references do not move with the shipped settings
 REFERENCE = {
     "solver.method": "dopri5",
     "solver.rtol": 1e-8,
     "solver.atol": 1e-11,
     "solver.slip_atol": 3e-8,
+    "solver.max_step": 1e-4,
 }
 #: the other references: the spread of a metric over all of them marks it chaotic. Two differ
 #: in their tolerances, one in its step sequence only (the reference's tolerances, steps of at
@@ -43,12 +46,14 @@ CHECKS = (
         "solver.rtol": 1e-9,
         "solver.atol": 1e-12,
         "solver.slip_atol": 3e-9,
+        "solver.max_step": 1e-4,
     },
     {
         "solver.method": "dopri5",
         "solver.rtol": 1e-7,
         "solver.atol": 1e-10,
         "solver.slip_atol": 3e-7,
+        "solver.max_step": 1e-4,
     },
     {**REFERENCE, "solver.max_step": 5e-6},
 )

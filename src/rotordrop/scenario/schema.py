@@ -415,7 +415,9 @@ class Solver(_Model):
         1.0e-10, description="absolute tolerance on positions (m); angles, rates and spins scaled to match")
     jacobian_reuse: Annotated[Count, Field(ge=1, le=100)] = Field(
         12, description="rosw: steps between Jacobian refreshes (a W-method keeps its order with a stale one)")
-    max_step: Annotated[Time, Positive, Plausible(1e-9, 1.0)] = 1.0e-4
+    max_step: Annotated[Time, Positive, Plausible(1e-9, 1.0)] = Field(
+        2.0e-5, description="longest step (s): 20 µs keeps a step from crossing a contact's onset "
+        "from free flight in one (docs/solver.md §5)")
     output_rate: Annotated[Rate, Positive, Plausible(1.0, 1e7)] = Field(
         20000.0, description="samples per second of simulated time (Hz)")
     max_steps: Annotated[Count, Field(ge=1, le=10**10)] = Field(50_000_000, description="give up after this many steps")

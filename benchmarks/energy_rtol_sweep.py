@@ -7,6 +7,7 @@ synchronous tilted start, the first 2 s of the coast-down), with the audit off a
 values of `solver.energy_rtol`. Each cell: accepted steps, energy residual / dissipated.
 """
 
+from rotordrop.scenario import load_scenario
 from rotordrop.simulate import simulate
 from rotordrop.validation import SCENARIOS
 
@@ -17,7 +18,7 @@ CASES = {
     "coast-down, 2 s": SCENARIOS["coast-down, first 2 s"],
 }
 VALUES = (None, 1e-2, 5e-3, 3e-3, 2e-3, 1.5e-3)
-SHIPPED = 2e-3
+SHIPPED = load_scenario("Pang2023").solver.energy_rtol  # the drop presets' value, marked in bold
 
 
 def _cell(preset: str, overrides: dict, energy_rtol: float | None) -> str:

@@ -1,8 +1,12 @@
-"""What sets the step in the spin-down's steady rub (docs/coastdown.md, "What sets the step").
+"""What sets the step in a steady rub (docs/coastdown.md, "What sets the step"; docs/solver.md §3).
 
     python benchmarks/rub_step_diagnosis.py            # from t = 0.8 s of Pang2023-spindown (~10 CPU s)
+    python benchmarks/rub_step_diagnosis.py --preset Pang2023 --t0 0.3 --span 0.003
+                                                       # the default drop's whirl (~15 CPU s)
 
-Runs the preset's drop to T0 with the shipped solver, then, from that state:
+Runs the preset's drop to T0 with the shipped solver (with `--windows W`, first a run of its
+own resolved W simulated s at a time, printing its steps and evaluations per window), then,
+from that state:
 
 1. the spectrum of the full finite-difference Jacobian of the controlled states (numpy on the
    kernel's right-hand side): its largest eigenvalues and the states that carry them;
@@ -10,12 +14,16 @@ Runs the preset's drop to T0 with the shipped solver, then, from that state:
    oscillation that the error control must follow there, and how large is it?);
 3. ROS34PW2 (the coefficients of solve/rosw.py) in numpy with W = I/(hγ) − J for J over a
    chosen set of columns (the shipped ring velocities, the rings' positions too, each
-   bearing's 14 states, all 40 controlled states), at the shipped tolerances and looser ones:
-   accepted and rejected steps, the mean step, right-hand-side evaluations per simulated ms
+   bearing's 14 states, the rotor's and the rings' states, all 40 controlled states), at the
+   shipped tolerances and looser ones: accepted and rejected steps, the mean step,
+   right-hand-side evaluations per simulated ms, all of them and those of the steps alone
    (finite differences of the bearing blocks pair the two bearings in one evaluation, as
    rosw.py does) and the states whose scaled errors dominate the error norm;
 4. whether the error estimate is honest there: the embedded estimate against the step's local
-   error from Richardson extrapolation.
+   error from Richardson extrapolation;
+5. what the choice of W does to the step's true local error: the embedded estimate and the
+   Richardson local error (both in the error norm) of one step of 2, 4 and 8 µs from states
+   1 µs apart, with the shipped block and with the rotor's and rings' columns, fresh.
 
 One evaluation of the right-hand side costs ≈ 1.4 µs of CPU there: 10 simulated s per CPU s
 allows ≈ 50 evaluations per simulated ms, all overheads included.
@@ -30,7 +38,7 @@ import numpy as np
 from rotordrop.scenario import load_scenario
 from rotordrop.solve import layout as L
 from rotordrop.solve import rosw as R
-from rotordrop.solve.integrate import integrate
+from rotordrop.solve.integrate import OutputTimes, _Run, integrate
 from rotordrop.solve.kernel import EMPTY, evaluate
 from rotordrop.solve.model import build_model
 
@@ -39,10 +47,14 @@ NC = L.N_CONTROLLED
 ROTOR = ["X", "Y", "Z", "THX", "THY", "PHI", "VX", "VY", "VZ", "WX", "WY", "OMEGA"]
 RING = ["XB", "YB", "ZB", "VXB", "VYB", "VZB", "WB", "PSIC", "XH", "YH", "ZH", "VXH", "VYH", "VZH"]
 NAMES = ROTOR + [f"{n}_{b}" for b in L.BEARING_NAMES for n in RING]
-BLOCKS = {  # columns of J per bearing (paired: both bearings in one evaluation), or all
+RING_STATES = [L.XB, L.YB, L.ZB, L.VXB, L.VYB, L.VZB, L.WB]
+ROTOR_STATES = [L.X, L.Y, L.Z, L.THX, L.THY, L.VX, L.VY, L.VZ, L.WX, L.WY, L.OMEGA]
+BLOCKS = {  # columns of J per bearing (paired: both bearings in one evaluation), the rotor's
+    # columns with them (rotor columns, per-bearing columns), or all
     "ring velocities (shipped)": [L.VXB, L.VYB, L.VZB, L.WB],
-    "ring positions + velocities": [L.XB, L.YB, L.ZB, L.VXB, L.VYB, L.VZB, L.WB],
+    "ring positions + velocities": RING_STATES,
     "bearing (ring + housing)": list(range(L.NSB)),
+    "rotor + rings (18 evals)": (ROTOR_STATES, RING_STATES),
     "full (40 states)": None,
 }
 LOOSE = {"solver.slip_atol": "3e-4 m/s", "solver.atol": 1e-7}
@@ -56,13 +68,22 @@ def _rhs(model, t, y, count):
 
 
 def _jacobian(model, t, y, f0, per_bearing, count):
-    """Forward-difference J (n × n): all controlled columns, or the bearing blocks only."""
+    """Forward-difference J (n × n): all controlled columns (None), the bearing blocks only (a
+    list of a bearing's states), or (rotor states, a bearing's states): the rotor's columns
+    whole and the bearing blocks' columns on the rotor's and their own bearing's rows."""
     n = y.size
     jac = np.zeros((n, n))
     if per_bearing is None:
-        cols = [(j,) for j in range(NC)]
+        rotor, per_bearing = range(NC), []
+    elif isinstance(per_bearing, tuple):
+        rotor, per_bearing = per_bearing
     else:
-        cols = [tuple(L.sb(b) + k for b in range(L.N_BEARINGS)) for k in per_bearing]
+        rotor = []
+    # a paired column's rows: its own bearing's (the bearings do not act on each other) and,
+    # with the rotor's columns in J, the rotor's
+    first = 0 if rotor else L.S0
+    cols = [(j,) for j in rotor]
+    cols += [tuple(L.sb(b) + k for b in range(L.N_BEARINGS)) for k in per_bearing]
     for group in cols:
         yp = y.copy()
         steps = [1e-7 * max(abs(y[j]), 1e3 * model.atol[j]) for j in group]
@@ -70,10 +91,10 @@ def _jacobian(model, t, y, f0, per_bearing, count):
             yp[j] += d
         df = _rhs(model, t, yp, count) - f0
         for j, d in zip(group, steps):
-            if per_bearing is None:
+            if j in rotor:
                 jac[:, j] = df / d
-            else:  # the bearing's own rows only (the bearings do not act on each other)
-                rows = slice(L.sb((j - L.S0) // L.NSB), L.sb((j - L.S0) // L.NSB) + L.NSB)
+            else:
+                rows = np.r_[first : L.S0, L.sb((j - L.S0) // L.NSB) + np.arange(L.NSB)]
                 jac[rows, j] = df[rows] / d
     return jac
 
@@ -94,11 +115,11 @@ def _step(model, t, y, f0, h, jac, count):
 
 def run_w(model, t, y, span, per_bearing, every):
     """Integrate `span` s; J refreshed every `every` accepted steps and after a rejection."""
-    count = [0]
+    count, jac_count = [0], [0]
     t0, h, age, accepted, rejected = t, 5e-6, 0, 0, 0
     share = np.zeros(NC)
     f0 = _rhs(model, t, y, count)
-    jac = _jacobian(model, t, y, f0, per_bearing, count)
+    jac = _jacobian(model, t, y, f0, per_bearing, jac_count)
     max_step = model.scenario.solver.max_step
     while t < t0 + span:
         h = min(h, max_step)
@@ -114,13 +135,14 @@ def run_w(model, t, y, span, per_bearing, every):
             rejected += 1
         if norm > 1.0 or age >= every:
             if age > 0:
-                jac, age = _jacobian(model, t, y, f0, per_bearing, count), 0
+                jac, age = _jacobian(model, t, y, f0, per_bearing, jac_count), 0
         h *= (
             0.1 if not np.isfinite(norm) else min(5.0, max(0.2, 0.9 * max(norm, 1e-10) ** (-1 / 3)))
         )
     top = np.argsort(-share)[:3]
     dominant = ", ".join(f"{NAMES[i]} {share[i] / accepted:.2f}" for i in top)
-    return accepted, rejected, (t - t0) / accepted, count[0] / (t - t0) / 1e3, dominant
+    per_ms = np.array([count[0] + jac_count[0], count[0]]) / (t - t0) / 1e3
+    return accepted, rejected, (t - t0) / accepted, per_ms, dominant
 
 
 def spectrum(model, t, y, top=12):
@@ -138,9 +160,9 @@ def spectrum(model, t, y, top=12):
         print(f"{abs(lam[i]):10.3g} {lam[i].real:11.3g} {lam[i].imag / 2 / np.pi:9.0f}  {states}")
 
 
-def oscillation(t, span=0.02, rate=200e3):
+def oscillation(preset, t, span=0.02, rate=200e3):
     """Band rms of the lower ring's states over `span` s from t (compiled rosw, dense output)."""
-    m = build_model(load_scenario(PRESET, {"drop.duration": t + span, "solver.output_rate": rate}))
+    m = build_model(load_scenario(preset, {"drop.duration": t + span, "solver.output_rate": rate}))
     kept = []
     integrate(m, sink=lambda ts, ys: kept.append((ts[ts >= t], ys[ts >= t])))
     ts, ys = (np.concatenate(c) for c in zip(*kept))
@@ -195,37 +217,86 @@ def estimate_check(model, t, y, checks=100):
     )
 
 
+def _local_error(model, t, y, f0, h, block, count):
+    """(embedded estimate, Richardson local error) of one step of h, in the error norm."""
+    jac = _jacobian(model, t, y, f0, block, count)
+    y_h, err = _step(model, t, y, f0, h, jac, count)
+    y_half, _ = _step(model, t, y, f0, h / 2, jac, count)
+    f_half = _rhs(model, t + h / 2, y_half, count)
+    jac_half = _jacobian(model, t + h / 2, y_half, f_half, block, count)
+    y_two, _ = _step(model, t + h / 2, y_half, f_half, h / 2, jac_half, count)
+    scale = model.atol[:NC] + model.rtol[:NC] * np.maximum(abs(y[:NC]), abs(y_h[:NC]))
+    norm = np.sqrt(np.mean((err[:NC] / scale) ** 2))
+    return norm, np.sqrt(np.mean(((y_h - y_two)[:NC] * 8 / 7 / scale) ** 2))
+
+
+def error_by_w(model, t, y, states=30, steps=(2e-6, 4e-6, 8e-6)):
+    """Medians of `_local_error` over `states` states 1 µs apart, per W and step."""
+    print(f"\n5. one step's error by W: medians over {states} states 1 µs apart from t = {t:.3f} s")
+    print(f"{'W columns':<28} {'h µs':>5} {'estimate':>9} {'local error':>11}  (× tolerance)")
+    for name in ("ring velocities (shipped)", "rotor + rings (18 evals)"):
+        for h in steps:
+            count, tt, yy, rows = [0], t, y.copy(), []
+            for _ in range(states):
+                f0 = _rhs(model, tt, yy, count)
+                rows.append(_local_error(model, tt, yy, f0, h, BLOCKS[name], count))
+                jac = _jacobian(model, tt, yy, f0, BLOCKS[name], count)
+                yy, tt = _step(model, tt, yy, f0, 1e-6, jac, count)[0], tt + 1e-6
+            est, true = np.median(rows, axis=0)
+            print(f"{name:<28} {h * 1e6:5.0f} {est:9.3g} {true:11.3g}")
+
+
+def windows(model, window):
+    """The shipped run to the model's duration, its steps and evaluations per `window` s."""
+    run = _Run(model, OutputTimes(model.scenario.drop.duration, 1e3), "rosw")
+    print(f"0. the shipped run per {window * 1e3:g} ms: accepted, rejected, evaluations, mean step")
+    before, k = run.stats.copy(), 1
+    while not run.finished:
+        run.resolve(min(k * window, run.t_end))
+        nfev, acc, rej = run.stats - before
+        before, k = run.stats.copy(), k + 1
+        print(
+            f"  to {run.t:7.4f} s {acc:8d} {rej:7d} {nfev:9d} {window / max(acc, 1) * 1e6:7.2f} µs"
+        )
+    print(f"  total {run.stats[1]} accepted, {run.stats[2]} rejected, {run.stats[0]} evaluations\n")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--preset", default=PRESET, help="the scenario (a preset or a TOML file)")
     ap.add_argument("--t0", type=float, default=0.8, help="start of the steady-rub window (s)")
     ap.add_argument("--span", type=float, default=0.01, help="simulated s per W-method run")
+    ap.add_argument("--windows", type=float, help="print the run's steps per this many s")
     args = ap.parse_args(argv)
     model = build_model(
-        load_scenario(PRESET, {"drop.duration": args.t0, "solver.output_rate": "1 kHz"})
+        load_scenario(args.preset, {"drop.duration": args.t0, "solver.output_rate": "1 kHz"})
     )
+    if args.windows:
+        windows(model, args.windows)
     res = integrate(model)
     t, y = float(res.t[-1]), res.y[-1].copy()
     print(
-        f"{PRESET} at t = {t:.3f} s: spin {y[L.OMEGA] * 30 / np.pi:.0f} r/min ({res.steps} steps so far)"
+        f"{args.preset} at t = {t:.3f} s: spin {y[L.OMEGA] * 30 / np.pi:.0f} r/min ({res.steps} steps so far)"
     )
     spectrum(model, t, y)
-    oscillation(t)
+    oscillation(args.preset, t)
     print(f"\n3. ROS34PW2 with W over a set of columns, {args.span} s from t = {t:.3f} s")
     print(
         f"{'tolerances':<9} {'W columns':<28} {'reuse':>5} {'acc':>6} {'rej':>5} {'step µs':>8} "
-        f"{'evals/ms':>8}  dominant states in the error norm (mean share)"
+        f"{'evals/ms':>8} {'(steps)':>8}  dominant states in the error norm (mean share)"
     )
     for tol, overrides in (("shipped", {}), ("loose", LOOSE)):
-        m = build_model(load_scenario(PRESET, {"drop.duration": 1.0, **overrides}))
+        m = build_model(load_scenario(args.preset, {"drop.duration": 1.0, **overrides}))
         for block, cols in BLOCKS.items():
-            for every in (12, 1) if cols is None else (12,):
+            for every in (12,) if isinstance(cols, list) else (12, 1):
                 acc, rej, step, evals, dom = run_w(m, t, y.copy(), args.span, cols, every)
                 print(
                     f"{tol:<9} {block:<28} {every:5d} {acc:6d} {rej:5d} {step * 1e6:8.2f} "
-                    f"{evals:8.0f}  {dom}"
+                    f"{evals[0]:8.0f} {evals[1]:8.0f}  {dom}"
                 )
     print(f"(loose: {LOOSE})")
     estimate_check(model, t, y.copy())
+    error_by_w(model, t, y.copy())
     return 0
 
 

@@ -194,19 +194,10 @@ def estimate_check(model, t, y, checks=100):
     block, count = BLOCKS["ring velocities (shipped)"], [0]
     ratios, h = [], 5e-6
     for _ in range(checks):
-        f0 = _rhs(model, t, y, count)
-        jac = _jacobian(model, t, y, f0, block, count)
-        y_h, err = _step(model, t, y, f0, h, jac, count)
-        scale = model.atol[:NC] + model.rtol[:NC] * np.maximum(abs(y[:NC]), abs(y_h[:NC]))
-        norm = np.sqrt(np.mean((err[:NC] / scale) ** 2))
+        norm, true, y_h, _ = _local_error(model, t, y, h, block, count)
         if norm > 1.0:
             h *= 0.5
             continue
-        y_half, _ = _step(model, t, y, f0, h / 2, jac, count)
-        f_half = _rhs(model, t + h / 2, y_half, count)
-        jac_half = _jacobian(model, t + h / 2, y_half, f_half, block, count)
-        y_two, _ = _step(model, t + h / 2, y_half, f_half, h / 2, jac_half, count)
-        true = np.sqrt(np.mean(((y_h - y_two)[:NC] * 8 / 7 / scale) ** 2))
         ratios.append(norm / true)
         t, y = t + h, y_h
         h *= min(5.0, max(0.2, 0.9 * max(norm, 1e-10) ** (-1 / 3)))
@@ -217,8 +208,11 @@ def estimate_check(model, t, y, checks=100):
     )
 
 
-def _local_error(model, t, y, f0, h, block, count):
-    """(embedded estimate, Richardson local error) of one step of h, in the error norm."""
+def _local_error(model, t, y, h, block, count):
+    """One step of h from (t, y) with J over `block`, fresh: (embedded estimate, its local error
+    from Richardson extrapolation, one step of h against two of h/2, ×8/7; both in the error
+    norm), the step's y and its J."""
+    f0 = _rhs(model, t, y, count)
     jac = _jacobian(model, t, y, f0, block, count)
     y_h, err = _step(model, t, y, f0, h, jac, count)
     y_half, _ = _step(model, t, y, f0, h / 2, jac, count)
@@ -227,7 +221,8 @@ def _local_error(model, t, y, f0, h, block, count):
     y_two, _ = _step(model, t + h / 2, y_half, f_half, h / 2, jac_half, count)
     scale = model.atol[:NC] + model.rtol[:NC] * np.maximum(abs(y[:NC]), abs(y_h[:NC]))
     norm = np.sqrt(np.mean((err[:NC] / scale) ** 2))
-    return norm, np.sqrt(np.mean(((y_h - y_two)[:NC] * 8 / 7 / scale) ** 2))
+    true = np.sqrt(np.mean(((y_h - y_two)[:NC] * 8 / 7 / scale) ** 2))
+    return norm, true, y_h, jac
 
 
 def error_by_w(model, t, y, states=30, steps=(2e-6, 4e-6, 8e-6)):
@@ -238,9 +233,9 @@ def error_by_w(model, t, y, states=30, steps=(2e-6, 4e-6, 8e-6)):
         for h in steps:
             count, tt, yy, rows = [0], t, y.copy(), []
             for _ in range(states):
+                norm, true, _, jac = _local_error(model, tt, yy, h, BLOCKS[name], count)
+                rows.append((norm, true))
                 f0 = _rhs(model, tt, yy, count)
-                rows.append(_local_error(model, tt, yy, f0, h, BLOCKS[name], count))
-                jac = _jacobian(model, tt, yy, f0, BLOCKS[name], count)
                 yy, tt = _step(model, tt, yy, f0, 1e-6, jac, count)[0], tt + 1e-6
             est, true = np.median(rows, axis=0)
             print(f"{name:<28} {h * 1e6:5.0f} {est:9.3g} {true:11.3g}")

@@ -18,7 +18,9 @@ from that state:
    shipped tolerances and looser ones: accepted and rejected steps, the mean step,
    right-hand-side evaluations per simulated ms, all of them and those of the steps alone
    (finite differences of the bearing blocks pair the two bearings in one evaluation, as
-   rosw.py does) and the states whose scaled errors dominate the error norm;
+   rosw.py does) and the states whose scaled errors dominate the error norm; then, at the
+   shipped tolerances, the order-4 RODAS4 with the whole Jacobian fresh at every step (a
+   Rosenbrock method needs the exact one): does a higher order lengthen the step enough?
 4. whether the error estimate is honest there: the embedded estimate against the step's local
    error from Richardson extrapolation;
 5. what the choice of W does to the step's true local error: the embedded estimate and the
@@ -99,22 +101,74 @@ def _jacobian(model, t, y, f0, per_bearing, count):
     return jac
 
 
-def _step(model, t, y, f0, h, jac, count):
-    """One ROS34PW2 step with W = I/(hγ) − J: (y_new, error estimate)."""
-    winv = np.linalg.inv(np.eye(y.size) / (h * R.GAMMA) - jac)
-    u1 = winv @ f0
-    u2 = winv @ (_rhs(model, t + R.ALPHA2 * h, y + R.A21 * u1, count) + R.C21 / h * u1)
-    y3 = y + R.A31 * u1 + R.A32 * u2
-    u3 = winv @ (_rhs(model, t + R.ALPHA3 * h, y3, count) + (R.C31 * u1 + R.C32 * u2) / h)
-    y4 = y + R.A41 * u1 + R.A42 * u2 + R.A43 * u3
-    rhs4 = _rhs(model, t + h, y4, count) + (R.C41 * u1 + R.C42 * u2 + R.C43 * u3) / h
-    u4 = winv @ rhs4
-    y_new = y + R.M1 * u1 + R.M2 * u2 + R.M3 * u3 + R.M4 * u4
-    return y_new, R.E1 * u1 + R.E2 * u2 + R.E3 * u3 + R.E4 * u4
+def _tableau(gamma, alpha, a, c, m, e, order):
+    """A Rosenbrock method in the transformed form of solve/rosw.py: γ, the stages' times, the
+    strictly lower a_ij and c_ij (rows), the solution's m_i and the error's e_i, and the order of
+    the error estimate (the step-size exponent is 1/(order + 1))."""
+    return {"gamma": gamma, "alpha": alpha, "a": a, "c": c, "m": m, "e": e, "order": order}
 
 
-def run_w(model, t, y, span, per_bearing, every):
-    """Integrate `span` s; J refreshed every `every` accepted steps and after a rejection."""
+#: RODAS4 (Hairer & Wanner 1996, rodas.f): order 4, embedded order 3, 6 stages, L-stable,
+#: stiffly accurate; a Rosenbrock method, not a W-method: it keeps its order only with the
+#: exact Jacobian
+# fmt: off
+_R4A = (1.544, 0.9466785280815826, 0.2557011698983284, 3.314825187068521, 2.896124015972201,
+        0.9986419139977817, 1.221224509226641, 6.019134481288629, 12.53708332932087,
+        -0.687886036105895)
+_R4C = (-5.6688, -2.430093356833875, -0.2063599157091915, -0.1073529058151375,
+        -9.594562251023355, -20.47028614809616, 7.496443313967647, -10.24680431464352,
+        -33.99990352819905, 11.7089089320616, 8.083246795921522, -7.981132988064893,
+        -31.52159432874371, 16.31930543123136, -6.058818238834054)
+# fmt: on
+METHODS = {
+    "ROS34PW2": _tableau(
+        R.GAMMA,
+        (0.0, R.ALPHA2, R.ALPHA3, R.ALPHA4),
+        ((R.A21,), (R.A31, R.A32), (R.A41, R.A42, R.A43)),
+        ((R.C21,), (R.C31, R.C32), (R.C41, R.C42, R.C43)),
+        (R.M1, R.M2, R.M3, R.M4),
+        (R.E1, R.E2, R.E3, R.E4),
+        2,
+    ),
+    "RODAS4": _tableau(
+        0.25,
+        (0.0, 0.386, 0.21, 0.63, 1.0, 1.0),
+        (_R4A[:1], _R4A[1:3], _R4A[3:6], _R4A[6:10], (*_R4A[6:10], 1.0)),
+        (_R4C[:1], _R4C[1:3], _R4C[3:6], _R4C[6:10], _R4C[10:15]),
+        (*_R4A[6:10], 1.0, 1.0),
+        (0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
+        3,
+    ),
+}
+
+
+def _step(model, t, y, f0, h, jac, count, method="ROS34PW2"):
+    """One step of `method` on the kernel's right-hand side: (y_new, error estimate)."""
+    return rosenbrock_step(lambda ts, ys: _rhs(model, ts, ys, count), t, y, f0, h, jac, method)
+
+
+def rosenbrock_step(f, t, y, f0, h, jac, method="ROS34PW2"):
+    """One step of `method` (METHODS) on y' = f(t, y) with W = I/(hγ) − jac and f0 = f(t, y):
+    (y_new, error estimate)."""
+    tab = METHODS[method]
+    winv = np.linalg.inv(np.eye(y.size) / (h * tab["gamma"]) - jac)
+    u = [winv @ f0]
+    for alpha, a, c in zip(tab["alpha"][1:], tab["a"], tab["c"]):
+        rhs = f(t + alpha * h, _combine(y, a, u)) + _combine(0.0, c, u) / h
+        u.append(winv @ rhs)
+    return _combine(y, tab["m"], u), _combine(0.0, tab["e"], u)
+
+
+def _combine(start, weights, vectors):
+    """start + Σ w_i v_i, summed left to right."""
+    for w, v in zip(weights, vectors):
+        start = start + w * v
+    return start
+
+
+def run_w(model, t, y, span, per_bearing, every, method="ROS34PW2"):
+    """Integrate `span` s with `method`; J refreshed every `every` accepted steps and after a
+    rejection."""
     count, jac_count = [0], [0]
     t0, h, age, accepted, rejected = t, 5e-6, 0, 0, 0
     share = np.zeros(NC)
@@ -123,7 +177,7 @@ def run_w(model, t, y, span, per_bearing, every):
     max_step = model.scenario.solver.max_step
     while t < t0 + span:
         h = min(h, max_step)
-        y_new, err = _step(model, t, y, f0, h, jac, count)
+        y_new, err = _step(model, t, y, f0, h, jac, count, method)
         scale = model.atol[:NC] + model.rtol[:NC] * np.maximum(abs(y[:NC]), abs(y_new[:NC]))
         e2 = (err[:NC] / scale) ** 2
         norm = np.sqrt(e2.mean()) if np.all(np.isfinite(y_new)) else np.inf
@@ -136,8 +190,9 @@ def run_w(model, t, y, span, per_bearing, every):
         if norm > 1.0 or age >= every:
             if age > 0:
                 jac, age = _jacobian(model, t, y, f0, per_bearing, jac_count), 0
+        exponent = -1 / (METHODS[method]["order"] + 1)
         h *= (
-            0.1 if not np.isfinite(norm) else min(5.0, max(0.2, 0.9 * max(norm, 1e-10) ** (-1 / 3)))
+            0.1 if not np.isfinite(norm) else min(5.0, max(0.2, 0.9 * max(norm, 1e-10) ** exponent))
         )
     top = np.argsort(-share)[:3]
     dominant = ", ".join(f"{NAMES[i]} {share[i] / accepted:.2f}" for i in top)
@@ -289,6 +344,12 @@ def main(argv=None) -> int:
                     f"{tol:<9} {block:<28} {every:5d} {acc:6d} {rej:5d} {step * 1e6:8.2f} "
                     f"{evals[0]:8.0f} {evals[1]:8.0f}  {dom}"
                 )
+        if not overrides:  # the order: RODAS4 needs the exact Jacobian, so all of it, fresh
+            acc, rej, step, evals, dom = run_w(m, t, y.copy(), args.span, None, 1, "RODAS4")
+            print(
+                f"{tol:<9} {'RODAS4, full (40 states)':<28} {1:5d} {acc:6d} {rej:5d} "
+                f"{step * 1e6:8.2f} {evals[0]:8.0f} {evals[1]:8.0f}  {dom}"
+            )
     print(f"(loose: {LOOSE})")
     estimate_check(model, t, y.copy())
     error_by_w(model, t, y.copy())

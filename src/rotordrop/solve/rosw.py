@@ -12,8 +12,9 @@ count and accuracy at a higher cost per step; in a spin-down's steady rub no wid
 to the full Jacobian, pays either: the step is set by accuracy there, docs/coastdown.md,
 "What sets the step in the steady rub". In the default drop's growing whirl a W with the
 rotor's and the rings' states lengthens the step 3–3.6×, but only fresh at every step, where
-its 18 finite-difference evaluations cost more than that saves: docs/solver.md §3, "What sets
-the default drop's step".)
+its 18 finite-difference evaluations cost more than that saves; and the order-4 RODAS4 with
+the whole Jacobian needs as many evaluations per simulated ms as ROS34PW2 with it, or more:
+docs/solver.md §3, "What sets the default drop's step".)
 
 ROS34PW2 (Rang & Angermann 2005): 4 stages, order 3, embedded order 2, L-stable, stiffly
 accurate; here in the transformed form of Hairer & Wanner (no Jacobian–vector products):

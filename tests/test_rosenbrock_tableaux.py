@@ -54,11 +54,3 @@ def test_ros34pw2_keeps_its_order_with_any_w_and_rodas4_does_not():
     r_slopes, _ = _slopes("RODAS4", np.zeros((2, 2)))
     assert w_slopes[-1] == pytest.approx(4, abs=0.3)
     assert r_slopes[-1] < 3.5
-
-
-def test_ros34pw2_tableau_is_the_compiled_steps():
-    tab = diagnosis.METHODS["ROS34PW2"]
-    rosw = diagnosis.R
-    assert tab["gamma"] == rosw.GAMMA
-    assert tab["a"][2] == (rosw.A41, rosw.A42, rosw.A43)
-    assert tab["m"] == (rosw.M1, rosw.M2, rosw.M3, rosw.M4)

@@ -337,18 +337,18 @@ def main(argv=None) -> int:
     )
     for tol, overrides in (("shipped", {}), ("loose", LOOSE)):
         m = build_model(load_scenario(args.preset, {"drop.duration": 1.0, **overrides}))
-        for block, cols in BLOCKS.items():
-            for every in (12,) if isinstance(cols, list) else (12, 1):
-                acc, rej, step, evals, dom = run_w(m, t, y.copy(), args.span, cols, every)
-                print(
-                    f"{tol:<9} {block:<28} {every:5d} {acc:6d} {rej:5d} {step * 1e6:8.2f} "
-                    f"{evals[0]:8.0f} {evals[1]:8.0f}  {dom}"
-                )
+        runs = [
+            (block, cols, every, "ROS34PW2")
+            for block, cols in BLOCKS.items()
+            for every in ((12,) if isinstance(cols, list) else (12, 1))
+        ]
         if not overrides:  # the order: RODAS4 needs the exact Jacobian, so all of it, fresh
-            acc, rej, step, evals, dom = run_w(m, t, y.copy(), args.span, None, 1, "RODAS4")
+            runs.append(("RODAS4, full (40 states)", None, 1, "RODAS4"))
+        for name, cols, every, method in runs:
+            acc, rej, step, evals, dom = run_w(m, t, y.copy(), args.span, cols, every, method)
             print(
-                f"{tol:<9} {'RODAS4, full (40 states)':<28} {1:5d} {acc:6d} {rej:5d} "
-                f"{step * 1e6:8.2f} {evals[0]:8.0f} {evals[1]:8.0f}  {dom}"
+                f"{tol:<9} {name:<28} {every:5d} {acc:6d} {rej:5d} {step * 1e6:8.2f} "
+                f"{evals[0]:8.0f} {evals[1]:8.0f}  {dom}"
             )
     print(f"(loose: {LOOSE})")
     estimate_check(model, t, y.copy())

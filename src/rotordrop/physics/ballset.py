@@ -1,5 +1,12 @@
 """Quasi-static Jones–Harris ball set (docs/model.md §8, docs/bearings.md §1): rigid rings, no ball inertia, one
 Hertz term per ball. A compiled scalar kernel; no Python objects inside.
+
+A deep-groove set is one loop over its balls. An angular-contact set, whose balls each take
+two square roots and three divisions, runs in three passes so that the middle one compiles to
+SIMD instructions: the ball azimuths by rotation; each row's per-ball terms, with no branch
+and no dependence between balls (unloaded balls masked); then the sums in ball order (ball j,
+then its rows), the single loop's order. Its results are bit-identical to that loop's
+(tests/test_ballset.py keeps it as the reference), in about 0.7 of its time.
 """
 
 from __future__ import annotations
@@ -7,6 +14,35 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
+
+#: rows of the angular set's work array: the azimuths' cosine and sine, then per row
+#: (ROW_TERMS rows from 2 + row · ROW_TERMS) each ball's Q, V, P_damp, P_kin, force x, y, z
+#: and loaded mask
+COS, SIN = 0, 1
+Q_, V_, PD_, PK_, FX_, FY_, FZ_, LOADED = range(8)
+ROW_TERMS = 8
+
+#: a part of a loop over the balls, compiled into it
+inlined = numba.njit(cache=True, inline="always")
+
+
+@inlined
+def rotate(cp, sp, c_step, s_step):
+    """(cos, sin) of the next ball's azimuth from this one's (two trig calls per bearing, not
+    per ball)."""
+    return cp * c_step - sp * s_step, sp * c_step + cp * s_step
+
+
+@inlined
+def ball_load(delta, delta_dot, K_n, c_ball):
+    """A loaded ball's (Q, K_n δ^1.5): Q = max(K_n δ^1.5 + c δ̇, 0), since a ball cannot pull
+    and its damping may not make the load tensile."""
+    q_el = K_n * delta * math.sqrt(delta)
+    Q = q_el + c_ball * delta_dot
+    if Q < 0.0:
+        Q = 0.0
+    return Q, q_el
 
 
 @numba.njit(cache=True)
@@ -55,99 +91,147 @@ def ball_set_load(
       P_rows = Σ over rows of |row resultant force| (for the friction torque);
       q_max = largest Q_j.
     """
-    fx = 0.0
-    fy = 0.0
-    fz = 0.0
-    V = 0.0
-    P_damp = 0.0
-    P_kin = 0.0
-    P_rows = 0.0
-    q_max = 0.0
     n_rows = 2 if two_rows != 0 else 1
+    if angular != 0:
+        return angular_set(
+            dx,
+            dy,
+            dz,
+            vx,
+            vy,
+            vz,
+            psi_c,
+            psi_dot,
+            Z,
+            A,
+            alpha0,
+            K_n,
+            c_ball,
+            preload,
+            n_rows,
+            q_out,
+        )
+    return radial_set(dx, dy, vx, vy, psi_c, psi_dot, Z, K_n, c_ball, P_d, n_rows, q_out)
+
+
+@numba.njit(cache=True)
+def radial_set(dx, dy, vx, vy, psi_c, psi_dot, Z, K_n, c_ball, P_d, n_rows, q_out):
+    """ball_set_load of a deep-groove set: radial contact beyond half the radial clearance
+    (both rows alike, the force has no z component)."""
     store = q_out.shape[0] > 0
-    sin0 = math.sin(alpha0)
-    cos0 = math.cos(alpha0)
+    V = P_damp = P_kin = q_max = 0.0
+    rx0 = ry0 = rx1 = ry1 = 0.0  # row resultants
     step = 2.0 * math.pi / Z
-    # ball azimuths by rotation (two trig calls per bearing, not per ball)
-    c_step = math.cos(step)
-    s_step = math.sin(step)
-    cp = math.cos(psi_c)
-    sp = math.sin(psi_c)
-    # row resultants (row 0, row 1)
-    rx0 = 0.0
-    ry0 = 0.0
-    rz0 = 0.0
-    rx1 = 0.0
-    ry1 = 0.0
-    rz1 = 0.0
+    c_step, s_step = math.cos(step), math.sin(step)
+    cp, sp = math.cos(psi_c), math.sin(psi_c)
     for j in range(Z):
         if j > 0:
-            c_new = cp * c_step - sp * s_step
-            sp = sp * c_step + cp * s_step
-            cp = c_new
-        d_r = dx * cp + dy * sp
-        d_r_dot = vx * cp + vy * sp
-        d_r_psi = -dx * sp + dy * cp  # ∂δ_r/∂ψ
+            cp, sp = rotate(cp, sp, c_step, s_step)
+        delta = dx * cp + dy * sp - 0.5 * P_d
         for row in range(n_rows):
-            s = -1.0 if row == 0 else 1.0
-            if angular != 0:
-                a_ax = s * dz + preload
-                # δ = dist − A without the cancellation of two nearly equal lengths (µm
-                # against A ≈ 0.4 mm): dist² − A² = 2A(a sin α0 + δ_r cos α0) + a² + δ_r²,
-                # whose sign is δ's (an unloaded ball costs no square root)
-                excess = 2.0 * A * (a_ax * sin0 + d_r * cos0) + a_ax * a_ax + d_r * d_r
-                delta = 0.0
-                if excess > 0.0:
-                    A1 = A * sin0 + a_ax
-                    A2 = A * cos0 + d_r
-                    dist = math.sqrt(A1 * A1 + A2 * A2)
-                    delta = excess / (dist + A)
-                if delta <= 0.0:
-                    if store:
-                        q_out[row * Z + j] = 0.0
-                    continue
-                sin_a = A1 / dist
-                cos_a = A2 / dist
-                # rate of the ring-to-ring groove-centre distance from the ring velocity
-                delta_dot = sin_a * s * vz + cos_a * d_r_dot
-                delta_psi = cos_a * d_r_psi
-            else:
-                delta = d_r - 0.5 * P_d
-                if delta <= 0.0:
-                    if store:
-                        q_out[row * Z + j] = 0.0
-                    continue
-                sin_a = 0.0
-                cos_a = 1.0
-                delta_dot = d_r_dot
-                delta_psi = d_r_psi
-            root = math.sqrt(delta)
-            q_el = K_n * delta * root
-            Q = q_el + c_ball * delta_dot
-            if Q < 0.0:  # a ball cannot pull: damping may not make the load tensile
-                Q = 0.0
+            if delta <= 0.0:
+                if store:
+                    q_out[row * Z + j] = 0.0
+                continue
+            delta_dot = vx * cp + vy * sp
+            Q, q_el = ball_load(delta, delta_dot, K_n, c_ball)
             V += q_el * delta / 2.5
             P_damp += (Q - q_el) * delta_dot
-            P_kin += q_el * delta_psi * psi_dot
-            qx = -Q * cos_a * cp
-            qy = -Q * cos_a * sp
-            qz = -Q * s * sin_a
+            P_kin += q_el * (-dx * sp + dy * cp) * psi_dot
             if row == 0:
-                rx0 += qx
-                ry0 += qy
-                rz0 += qz
+                rx0 += -Q * cp
+                ry0 += -Q * sp
             else:
-                rx1 += qx
-                ry1 += qy
-                rz1 += qz
-            if Q > q_max:
-                q_max = Q
+                rx1 += -Q * cp
+                ry1 += -Q * sp
+            q_max = max(q_max, Q)
             if store:
                 q_out[row * Z + j] = Q
-    fx = rx0 + rx1
-    fy = ry0 + ry1
-    fz = rz0 + rz1
-    P_rows = math.sqrt(rx0 * rx0 + ry0 * ry0 + rz0 * rz0) + math.sqrt(
+    p_rows = math.sqrt(rx0 * rx0 + ry0 * ry0) + math.sqrt(rx1 * rx1 + ry1 * ry1)
+    return rx0 + rx1, ry0 + ry1, 0.0, V, P_damp, P_kin, p_rows, q_max
+
+
+@numba.njit(cache=True, error_model="numpy")
+def angular_set(
+    dx, dy, dz, vx, vy, vz, psi_c, psi_dot, Z, A, alpha0, K_n, c_ball, preload, n_rows, q_out
+):
+    """ball_set_load of an angular-contact set: the contact angle α_j from the groove
+    centres' distance. The error model without division checks lets its middle loop
+    vectorise (module docstring)."""
+    w = np.empty((2 + n_rows * ROW_TERMS, Z))
+    step = 2.0 * math.pi / Z
+    c_step, s_step = math.cos(step), math.sin(step)
+    cp, sp = math.cos(psi_c), math.sin(psi_c)
+    for j in range(Z):
+        if j > 0:
+            cp, sp = rotate(cp, sp, c_step, s_step)
+        w[COS, j] = cp
+        w[SIN, j] = sp
+    sin0, cos0 = math.sin(alpha0), math.cos(alpha0)
+    for row in range(n_rows):
+        s = -1.0 if row == 0 else 1.0
+        b = 2 + row * ROW_TERMS
+        a_ax = s * dz + preload
+        A1 = A * sin0 + a_ax
+        for j in range(Z):
+            cp = w[COS, j]
+            sp = w[SIN, j]
+            d_r = dx * cp + dy * sp
+            # δ = dist − A without the cancellation of two nearly equal lengths (µm against
+            # A ≈ 0.4 mm): dist² − A² = 2A(a sin α0 + δ_r cos α0) + a² + δ_r², whose sign is
+            # δ's
+            excess = 2.0 * A * (a_ax * sin0 + d_r * cos0) + a_ax * a_ax + d_r * d_r
+            A2 = A * cos0 + d_r
+            # > 0 wherever the ball is loaded; the floor only keeps the masked lanes finite
+            dist = max(math.sqrt(A1 * A1 + A2 * A2), 1e-300)
+            delta = excess / (dist + A)
+            loaded = excess > 0.0 and delta > 0.0
+            sin_a = A1 / dist
+            cos_a = A2 / dist
+            # rate of the ring-to-ring groove-centre distance from the ring velocity
+            delta_dot = sin_a * s * vz + cos_a * (vx * cp + vy * sp)
+            Q, q_el = ball_load(delta if loaded else 0.0, delta_dot, K_n, c_ball)
+            if not loaded:
+                Q = 0.0
+            w[b + Q_, j] = Q
+            w[b + V_, j] = q_el * delta / 2.5
+            w[b + PD_, j] = (Q - q_el) * delta_dot
+            w[b + PK_, j] = q_el * (cos_a * (-dx * sp + dy * cp)) * psi_dot
+            w[b + FX_, j] = -Q * cos_a * cp
+            w[b + FY_, j] = -Q * cos_a * sp
+            w[b + FZ_, j] = -Q * s * sin_a
+            w[b + LOADED, j] = 1.0 if loaded else 0.0
+    return angular_sums(w, Z, n_rows, q_out)
+
+
+@numba.njit(cache=True)
+def angular_sums(w, Z, n_rows, q_out):
+    """angular_set's per-ball terms summed in ball order (ball j, then its rows); Q_j into
+    q_out if it is non-empty."""
+    store = q_out.shape[0] > 0
+    V = P_damp = P_kin = q_max = 0.0
+    rx0 = ry0 = rz0 = rx1 = ry1 = rz1 = 0.0  # row resultants
+    for j in range(Z):
+        for row in range(n_rows):
+            b = 2 + row * ROW_TERMS
+            Q = w[b + Q_, j]
+            if store:
+                q_out[row * Z + j] = Q
+            if w[b + LOADED, j] == 0.0:
+                continue
+            V += w[b + V_, j]
+            P_damp += w[b + PD_, j]
+            P_kin += w[b + PK_, j]
+            if row == 0:
+                rx0 += w[b + FX_, j]
+                ry0 += w[b + FY_, j]
+                rz0 += w[b + FZ_, j]
+            else:
+                rx1 += w[b + FX_, j]
+                ry1 += w[b + FY_, j]
+                rz1 += w[b + FZ_, j]
+            q_max = max(q_max, Q)
+    p_rows = math.sqrt(rx0 * rx0 + ry0 * ry0 + rz0 * rz0) + math.sqrt(
         rx1 * rx1 + ry1 * ry1 + rz1 * rz1
     )
-    return fx, fy, fz, V, P_damp, P_kin, P_rows, q_max
+    return rx0 + rx1, ry0 + ry1, rz0 + rz1, V, P_damp, P_kin, p_rows, q_max

@@ -100,12 +100,12 @@ def _lu_solve(a, piv, x):
 
 
 @numba.njit(cache=True)
-def _solve_stage(rhs_, u, hg, lu, piv):
-    """u = (I/(hγ) − J)⁻¹ rhs with J nonzero only on the ring-velocity blocks."""
+def _solve_stage(rhs_, u, hg, lu, piv, x):
+    """u = (I/(hγ) − J)⁻¹ rhs with J nonzero only on the ring-velocity blocks (x: a block's
+    work vector)."""
     n = rhs_.shape[0]
     for i in range(n):
         u[i] = hg * rhs_[i]
-    x = np.empty(NS)
     for b in range(N_BEARINGS):
         for k in range(NS):
             x[k] = rhs_[_stiff_index(b, k)]
@@ -137,7 +137,7 @@ def _refresh_jacobian(t, y, f0, p, jac, yt, ft, none, stats):
 @numba.njit(cache=True)
 def _attempt(ws, t, y, h, p, f0, y_new, f_new, err, stats):
     """y_new from (t, y) with f0 = f(t, y) and the embedded error (f_new is left to `_accept`)."""
-    u1, u2, u3, u4, yt, ft, rh, jac, lu, piv, jac_state, none = ws
+    u1, u2, u3, u4, yt, ft, rh, jac, lu, piv, x, jac_state, none = ws
     n = y.shape[0]
     if jac_state[NEED_JAC]:
         _refresh_jacobian(t, y, f0, p, jac, yt, ft, none, stats)
@@ -151,28 +151,28 @@ def _attempt(ws, t, y, h, p, f0, y_new, f_new, err, stats):
             lu[b, r, r] += 1.0 / hg
         _factor(lu[b], piv[b])
     # stage 1
-    _solve_stage(f0, u1, hg, lu, piv)
+    _solve_stage(f0, u1, hg, lu, piv, x)
     # stage 2
     for i in range(n):
         yt[i] = y[i] + A21 * u1[i]
     evaluate(t + ALPHA2 * h, yt, p, ft, none)
     for i in range(n):
         rh[i] = ft[i] + (C21 / h) * u1[i]
-    _solve_stage(rh, u2, hg, lu, piv)
+    _solve_stage(rh, u2, hg, lu, piv, x)
     # stage 3
     for i in range(n):
         yt[i] = y[i] + A31 * u1[i] + A32 * u2[i]
     evaluate(t + ALPHA3 * h, yt, p, ft, none)
     for i in range(n):
         rh[i] = ft[i] + (C31 * u1[i] + C32 * u2[i]) / h
-    _solve_stage(rh, u3, hg, lu, piv)
+    _solve_stage(rh, u3, hg, lu, piv, x)
     # stage 4
     for i in range(n):
         yt[i] = y[i] + A41 * u1[i] + A42 * u2[i] + A43 * u3[i]
     evaluate(t + ALPHA4 * h, yt, p, ft, none)
     for i in range(n):
         rh[i] = ft[i] + (C41 * u1[i] + C42 * u2[i] + C43 * u3[i]) / h
-    _solve_stage(rh, u4, hg, lu, piv)
+    _solve_stage(rh, u4, hg, lu, piv, x)
     stats[0] += 3
     for i in range(n):
         y_new[i] = y[i] + M1 * u1[i] + M2 * u2[i] + M3 * u3[i] + M4 * u4[i]
@@ -227,6 +227,7 @@ def rosw_chunk(args):
         np.empty(blocks),
         np.empty(blocks),
         np.empty((N_BEARINGS, NS), dtype=np.int64),
+        np.empty(NS),
         jac_state,
         np.zeros(0),
     )

@@ -132,20 +132,20 @@ def parse_quantity(text: str, field: str, unit: str = "") -> pint.Quantity:
     m = _VALUE.fullmatch(text)
     if m is None:
         raise InputError(field, text, f"cannot parse: expected {wanted}")
-    number, units_text = m.groups()
+    number, units_text = m.groups()  # quoted with !r below: a fragment keeps the message on one line
     if units_text.startswith("/"):  # "20/s"
         units_text = "1" + units_text
     stray = _stray_number(units_text)
     if stray is not None:
-        raise InputError(field, text, f"cannot parse: '{stray}' is a second number after '{number}' (numbers are "
+        raise InputError(field, text, f"cannot parse: {stray!r} is a second number after {number!r} (numbers are "
                          "never multiplied: no spaces or commas inside a number, numbers in the unit only as "
                          f"exponents); expected {wanted}")
     try:
         units = _parse_units(units_text)
     except pint.UndefinedUnitError as exc:
-        raise InputError(field, text, f"cannot parse: unknown unit '{', '.join(exc.unit_names)}'; expected {wanted}") from None
+        raise InputError(field, text, f"cannot parse: unknown unit {', '.join(exc.unit_names)!r}; expected {wanted}") from None
     except Exception:  # noqa: BLE001 - pint raises many kinds on a malformed expression
-        raise InputError(field, text, f"cannot parse the unit '{units_text}'; expected {wanted}") from None
+        raise InputError(field, text, f"cannot parse the unit {units_text!r}; expected {wanted}") from None
     return registry().Quantity(float(number), units)
 
 

@@ -6,7 +6,7 @@ two square roots and three divisions, runs in three passes so that the middle on
 SIMD instructions: the ball azimuths by rotation; each row's per-ball terms, with no branch
 and no dependence between balls (unloaded balls masked); then the sums in ball order (ball j,
 then its rows), the single loop's order. Its results are bit-identical to that loop's
-(tests/test_ballset.py keeps it as the reference), in about 0.7 of its time.
+(tests/test_ballset.py keeps it as the reference), in about 0.75 of its time (docs/solver.md §3).
 """
 
 from __future__ import annotations

@@ -63,72 +63,21 @@ def test_compiled_and_python_agree():
             np.testing.assert_allclose(q1, q2, rtol=1e-12, atol=1e-12)
 
 
-def uncompiled(
-    dx,
-    dy,
-    dz,
-    vx,
-    vy,
-    vz,
-    psi_c,
-    psi_dot,
-    Z,
-    A,
-    alpha0,
-    K_n,
-    c_ball,
-    P_d,
-    preload,
-    two_rows,
-    angular,
-    q_out,
-):
-    """ball_set_load with its own set function uncompiled."""
+def uncompiled(*args):
+    """ball_set_load with its own set function uncompiled (same arguments)."""
+    dx, dy, dz, vx, vy, vz, psi_c, psi_dot, Z, A, alpha0, K_n, c_ball, P_d, preload = args[:15]
+    two_rows, angular, q_out = args[15:]
     n_rows = 2 if two_rows else 1
     if angular:
-        return angular_set.py_func(
-            dx,
-            dy,
-            dz,
-            vx,
-            vy,
-            vz,
-            psi_c,
-            psi_dot,
-            Z,
-            A,
-            alpha0,
-            K_n,
-            c_ball,
-            preload,
-            n_rows,
-            q_out,
-        )
+        return angular_set.py_func(*args[:13], preload, n_rows, q_out)
     return radial_set.py_func(dx, dy, vx, vy, psi_c, psi_dot, Z, K_n, c_ball, P_d, n_rows, q_out)
 
 
-def single_loop(
-    dx,
-    dy,
-    dz,
-    vx,
-    vy,
-    vz,
-    psi_c,
-    psi_dot,
-    Z,
-    A,
-    alpha0,
-    K_n,
-    c_ball,
-    P_d,
-    preload,
-    two_rows,
-    angular,
-    q_out,
-):
+def single_loop(*args):
     """The ball set as one plain loop over balls and rows (docs/model.md §8): the reference
     whose sums the compiled passes must reproduce bit for bit."""
+    dx, dy, dz, vx, vy, vz, psi_c, psi_dot, Z, A, alpha0, K_n, c_ball, P_d, preload = args[:15]
+    two_rows, angular, q_out = args[15:]
     f = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]  # row resultants
     V = P_damp = P_kin = q_max = 0.0
     c_step, s_step = math.cos(2.0 * math.pi / Z), math.sin(2.0 * math.pi / Z)

@@ -1,7 +1,10 @@
 """Scalar contact and friction laws (docs/laws.md §3 and §7; docs/model.md §6).
 
 Every law is a plain scalar function compiled with ``numba.njit(cache=True)``; the
-uncompiled Python version is reachable as ``.py_func`` and gives the same numbers.
+uncompiled Python version is reachable as ``.py_func`` and gives the same numbers. The three
+the right-hand side calls per contact element (``contact_force``, ``contact_potential``,
+``friction_coefficient``) are also ``inline="always"``: compiled into the contact loops, not
+called, 3–5 % of an evaluation in the default drop's whirl (docs/solver.md §3).
 All quantities are SI: penetration ``delta`` [m], penetration rate ``delta_dot`` [m/s]
 (positive while the bodies approach), stiffness ``k`` [N/m^n], force [N].
 
@@ -147,7 +150,7 @@ def power(delta, n):
     return delta**n
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def contact_force(law, delta, delta_dot, k, n, c, e, v_ref, d_max):
     """Normal contact force of law id ``law``.
 
@@ -205,7 +208,7 @@ def contact_force(law, delta, delta_dot, k, n, c, e, v_ref, d_max):
     return f, fe
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def contact_potential(law, delta, k, n):
     """Elastic energy [J] stored in the contact: k delta^(n+1)/(n+1) for delta > 0
     (kelvin: k delta^2/2, whatever n), else 0. Consistent with F_elastic."""
@@ -286,7 +289,7 @@ def restitution_from_hysteresis(chi):
 
 
 # --------------------------------------------------------------------------- friction
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def friction_coefficient(law, v, mu_d, mu_s, v_eps, v_s, v_st, v_tr):
     """Friction coefficient for slip speed v [m/s] (its magnitude is used).
 

@@ -1,10 +1,10 @@
 """Scalar contact and friction laws (docs/laws.md §3 and §7; docs/model.md §6).
 
 Every law is a plain scalar function compiled with ``numba.njit(cache=True)``; the
-uncompiled Python version is reachable as ``.py_func`` and gives the same numbers. The three
-the right-hand side calls per contact element (``contact_force``, ``contact_potential``,
-``friction_coefficient``) are also ``inline="always"``: compiled into the contact loops, not
-called, 3–5 % of an evaluation in the default drop's whirl (docs/solver.md §3).
+uncompiled Python version is reachable as ``.py_func`` and gives the same numbers. The right-hand
+side calls three of them per contact element (``contact_force``, ``contact_potential``,
+``friction_coefficient``); those are ``inline="always"``, compiled into the contact loops rather
+than called, which saves up to 8 % of an evaluation in the default drop (docs/solver.md §3).
 All quantities are SI: penetration ``delta`` [m], penetration rate ``delta_dot`` [m/s]
 (positive while the bodies approach), stiffness ``k`` [N/m^n], force [N].
 

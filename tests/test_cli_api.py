@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 
@@ -77,13 +78,30 @@ def test_a_warning_for_every_flag():
             "metrics_valid_until_s": 0.1,
             "penetration_suspect_lower": True,
             "max_penetration_radial_lower_m": 3e-5,
+            "energy_residual_relative": 1.08e-3,
         }
     )
-    assert len(flagged) == 3
+    assert len(flagged) == 4
     assert "incomplete" in flagged[0] and "solver status 1: step size collapsed" in flagged[1]
     assert (
         flagged[2].startswith("lower bearing") and "0.03 mm" in flagged[2] and "valid" in flagged[2]
     )
+    assert flagged[3].startswith(
+        "energy residual 0.00108 of the dissipated energy, beyond the 0.001 "
+    )
+    assert "rotordrop verify" in flagged[3]
+
+
+@pytest.mark.parametrize("residual", [None, 0.0, 2.4e-4, 1e-3])
+def test_no_energy_warning_within_the_solver_target(residual):
+    summary = {"ok": True, "solver_status": 0, "complete": True}
+    assert display.warnings({**summary, "energy_residual_relative": residual}) == []
+
+
+def test_a_non_finite_energy_residual_is_flagged():
+    summary = {"ok": True, "solver_status": 0, "complete": True}
+    flagged = display.warnings({**summary, "energy_residual_relative": math.nan})
+    assert len(flagged) == 1 and flagged[0].startswith("energy residual not finite ")
 
 
 # --- the CLI -----------------------------------------------------------------------------

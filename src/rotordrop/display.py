@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass
 from html import escape
 
-from .analysis.metrics import BEARINGS, METRICS, PENETRATION_SUSPECT_FRACTION
+from .analysis.metrics import BEARINGS, ENERGY_TARGET, METRICS, PENETRATION_SUSPECT_FRACTION
 from .units_display import display_unit, format_number, format_quantity
 
 __all__ = [
@@ -129,6 +129,15 @@ def warnings(summary: dict) -> list[str]:
                 f"{PENETRATION_SUSPECT_FRACTION * 100:g} % of its clearance: the contact law is outside "
                 "the small-penetration range it is valid for (docs/metrics.md)"
             )
+    residual = summary.get("energy_residual_relative")
+    if residual is not None and not abs(residual) <= ENERGY_TARGET:
+        value = format_number(residual, "") if math.isfinite(residual) else "not finite"
+        out.append(
+            f"energy residual {value} of the dissipated energy, beyond the "
+            f"{format_number(ENERGY_TARGET, '')} the solver's accuracy is validated to "
+            "(docs/solver.md §5): check this scenario with `rotordrop verify` or tighter "
+            "solver tolerances"
+        )
     return out
 
 

@@ -20,13 +20,13 @@ import json
 import math
 import time
 
+from .analysis.metrics import ENERGY_TARGET
 from .errors import SolverError
 from .scenario import load_scenario
 from .simulate import simulate
 from .solve.model import build_model
 
 TARGET = 0.02  # relative, every non-chaotic metric
-ENERGY_TARGET = 1e-3  # |energy residual| / dissipated energy of the fast tier
 #: the tight reference; its steps are capped at 100 µs whatever the scenario's `solver.max_step`
 #: (the shipped tier's 20 µs), so that the references do not move with the shipped settings
 REFERENCE = {

@@ -43,6 +43,7 @@ __all__ = [
     "DEPTH_WINDOW_S",
     "SPINUP_FRACTION",
     "PENETRATION_SUSPECT_FRACTION",
+    "ENERGY_TARGET",
 ]
 
 BEARINGS = ("upper", "lower")
@@ -57,6 +58,9 @@ DEPTH_WINDOW_S = (0.2, 0.5)
 SPINUP_FRACTION = 0.9
 #: a penetration beyond this fraction of its clearance flags the run as suspect
 PENETRATION_SUSPECT_FRACTION = 0.10
+#: the fast solver tier's energy target: energy_residual_relative at most this (docs/solver.md
+#: §5); a run beyond it is flagged, and `rotordrop verify` fails on it
+ENERGY_TARGET = 1e-3
 #: the headline metrics, shown first: the ensemble's spread beside its checks, the study report's
 #: plots over the swept axes (each a key of METRICS below)
 KEY_METRICS = (

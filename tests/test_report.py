@@ -98,6 +98,28 @@ def test_verdict_box_renders_the_assessment(tmp_path):
     assert box.count("(governing)") == 1
 
 
+def test_run_report_shows_the_flags_on_its_numbers(tmp_path):
+    summary = {
+        "ok": True,
+        "penetration_suspect_upper": True,
+        "max_penetration_axial_upper_m": 1.0e-4,
+        "energy_residual_relative": 1.7e-3,
+    }
+    (tmp_path / "summary.json").write_text(json.dumps(summary))
+    text = write_report(tmp_path).read_text(encoding="utf-8")
+    alerts = re.findall(r'<p class="alert">([^<]*)</p>', text)
+    assert len(alerts) == 2
+    assert alerts[0].startswith("WARNING: upper bearing: contact penetration (axial 0.1 mm")
+    assert alerts[1].startswith("WARNING: energy residual 0.0017 of the dissipated energy")
+
+
+@pytest.mark.parametrize("residual", [2.4e-4, None, "1e-2"])
+def test_no_flag_for_a_residual_within_target_or_unreadable(tmp_path, residual):
+    summary = {"ok": True, "energy_residual_relative": residual}
+    (tmp_path / "summary.json").write_text(json.dumps(summary))
+    assert '<p class="alert">' not in write_report(tmp_path).read_text(encoding="utf-8")
+
+
 def test_run_report_without_results_nc(tmp_path):
     (tmp_path / "summary.json").write_text(json.dumps({"max_axial_force_N": 1.0}))
     text = write_report(tmp_path).read_text(encoding="utf-8")

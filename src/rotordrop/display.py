@@ -23,6 +23,7 @@ __all__ = [
     "rotor_rows",
     "summary_html",
     "title",
+    "number_warnings",
     "verdict_text",
     "warnings",
 ]
@@ -120,6 +121,14 @@ def warnings(summary: dict) -> list[str]:
             f"t <= {summary.get('metrics_valid_until_s')} s (end values at that time), {omitted} "
             "metrics over the run's end are omitted (metrics_omitted in summary.json)"
         )
+    return out + number_warnings(summary)
+
+
+def number_warnings(summary: dict) -> list[str]:
+    """The flags on the numbers themselves, whatever the run's status: a contact beyond its law's
+    range, an energy residual beyond the solver's target (the HTML report shows these beside its
+    own status lines)."""
+    out = []
     for b in BEARINGS:
         if summary.get(f"penetration_suspect_{b}"):
             out.append(
@@ -129,8 +138,8 @@ def warnings(summary: dict) -> list[str]:
                 f"{PENETRATION_SUSPECT_FRACTION * 100:g} % of its clearance: the contact law is outside "
                 "the small-penetration range it is valid for (docs/metrics.md)"
             )
-    residual = summary.get("energy_residual_relative")
-    if residual is not None and not abs(residual) <= ENERGY_TARGET:
+    residual = summary.get("energy_residual_relative")  # a number, or null: nothing dissipated
+    if isinstance(residual, (int, float)) and not abs(residual) <= ENERGY_TARGET:
         value = format_number(residual, "") if math.isfinite(residual) else "not finite"
         out.append(
             f"energy residual {value} of the dissipated energy, beyond the "

@@ -13,6 +13,7 @@ import xarray as xr
 
 from rotordrop.analysis import metrics as analysis_metrics
 from rotordrop.assess.verdict import verdict_line
+from rotordrop.display import number_warnings
 from rotordrop.units_display import (
     canonical_key,
     display_unit,
@@ -84,7 +85,7 @@ def run_context(directory: Path, notes: list[str]) -> dict:
     return {
         "title": f"rotordrop run: {name or directory.resolve().name}",
         "kind": "run",
-        "alerts": _status_alerts(summary, status),
+        "alerts": _status_alerts(summary, status) + _number_alerts(summary),
         "notes": notes,
         "verdict": _verdict(summary.get("assessment") if isinstance(summary, dict) else None),
         "metrics": _metric_rows(summary),
@@ -152,6 +153,13 @@ def _status_alerts(summary, status) -> list[str]:
         f"{format_quantity(summary.get('metrics_valid_until_s'), 's')}; metrics over the run's "
         "end are omitted."
     ]
+
+
+def _number_alerts(summary) -> list[str]:
+    """The summary's flags on its numbers, as the CLI prints them (display.number_warnings)."""
+    if not isinstance(summary, dict):
+        return []
+    return [f"WARNING: {line}" for line in number_warnings(summary)]
 
 
 def _verdict(assessment) -> dict | None:

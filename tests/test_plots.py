@@ -65,8 +65,13 @@ def make_result_dataset(n: int = N_SAMPLES) -> xr.Dataset:
         "energy_residual": 1e-6 * np.sin(phase),
         "radial_clearance": RADIAL_CLEARANCE,
     }
-    attrs = {"scenario_name": "synthetic-test", "axial_clearance_m": AXIAL_CLEARANCE,
-             "rotor_mass_kg": 40.0, "gravity_m_s2": 9.81, "nominal_speed_rad_s": omega}
+    attrs = {
+        "scenario_name": "synthetic-test",
+        "axial_clearance_m": AXIAL_CLEARANCE,
+        "rotor_mass_kg": 40.0,
+        "gravity_m_s2": 9.81,
+        "nominal_speed_rad_s": omega,
+    }
     return result_dataset(values, t, BEARINGS, attrs)
 
 
@@ -101,13 +106,29 @@ def test_orbits_panel_per_bearing_with_clearance_circle(result_ds):
     assert "synthetic-test" in fig._suptitle.get_text()
 
 
+def test_titles_name_the_overrides_and_wrap(result_ds):
+    ds = result_ds.copy()
+    ds.attrs = {
+        **result_ds.attrs,
+        "overrides": "rotor.mass=65 kg, drop.speed=25000 rpm, upper.support=lumped",
+    }
+    text = plot_forces(ds)._suptitle.get_text()
+    lines = text.split("\n")
+    assert len(lines) == 2 and all(len(line) <= 75 for line in lines)
+    assert " ".join(lines) == (
+        "synthetic-test (rotor.mass=65 kg, drop.speed=25000 rpm, upper.support=lumped): "
+        "contact forces"
+    )
+
+
 def test_forces(result_ds):
     fig = plot_forces(result_ds)
     assert len(fig.axes) == 2
     axial, radial = fig.axes
     assert len(axial.get_lines()) == 1
-    np.testing.assert_allclose(axial.get_lines()[0].get_ydata(),
-                               result_ds["axial_force"].sel(bearing="upper").values)
+    np.testing.assert_allclose(
+        axial.get_lines()[0].get_ydata(), result_ds["axial_force"].sel(bearing="upper").values
+    )
     assert len(radial.get_lines()) == 2
     assert "[N]" in axial.get_ylabel() and "[N]" in radial.get_ylabel()
     assert "time" in radial.get_xlabel()
@@ -212,9 +233,18 @@ def test_title_without_scenario_name(result_ds):
 def test_save_run_figures_writes_valid_pngs(result_ds, tmp_path):
     paths = save_run_figures(result_ds, tmp_path / "run")
     names = {p.name for p in paths}
-    assert names == {"orbit.png", "forces.png", "axial_displacement.png", "speeds.png",
-                     "energy.png", "orbit_3d.png", "housing_force.png", "whirl.png",
-                     "hertz_pressure.png", "temperatures.png"}
+    assert names == {
+        "orbit.png",
+        "forces.png",
+        "axial_displacement.png",
+        "speeds.png",
+        "energy.png",
+        "orbit_3d.png",
+        "housing_force.png",
+        "whirl.png",
+        "hertz_pressure.png",
+        "temperatures.png",
+    }
     for path in paths:
         data = path.read_bytes()
         assert data[:8] == PNG_MAGIC
@@ -230,8 +260,11 @@ def test_hertz_pressure_plot_keeps_a_one_sample_peak_and_draws_the_limit():
     n = 3 * MAX_PLOT_SAMPLES + 7
     p = np.full((n, 2), 1.0e9)
     p[12_345, 1] = 5.3e9
-    ds = result_dataset({"hertz_pressure_inner": p, "hertz_pressure_outer": 1.01 * p},
-                        np.linspace(0.0, 2.0, n), BEARINGS)
+    ds = result_dataset(
+        {"hertz_pressure_inner": p, "hertz_pressure_outer": 1.01 * p},
+        np.linspace(0.0, 2.0, n),
+        BEARINGS,
+    )
     ds["hertz_pressure_inner"].attrs["limit"] = 4.2e9
     ax = draw(plot_hertz_pressure, ds).axes[0]
     lower_inner = ax.lines[2]
@@ -257,14 +290,16 @@ def test_thinned_reads_a_file_block_by_block_as_strides_and_window_peaks(tmp_pat
     ds.to_netcdf(tmp_path / "r.nc", engine="h5netcdf")
     monkeypatch.setattr(chunked, "CHUNK_SAMPLES", 37)  # blocks of 33 = 3 strides of 11
     lazy = open_results(tmp_path / "r.nc").chunk(time=50)
-    thin = thinned(lazy, most, ("rotor_speed", "radial_force", "whirl_regime"), peaks=("radial_force",))
+    thin = thinned(
+        lazy, most, ("rotor_speed", "radial_force", "whirl_regime"), peaks=("radial_force",)
+    )
     assert k == 11 and thin.sizes["time"] == -(-n // k) <= most
     np.testing.assert_array_equal(thin["time"].values, ds["time"].values[::k])
     np.testing.assert_array_equal(thin["rotor_speed"].values, ds["rotor_speed"].values[::k])
     assert thin["whirl_regime"].dtype == np.int8
     np.testing.assert_array_equal(thin["whirl_regime"].values, ds["whirl_regime"].values[::k])
     f = ds["radial_force"].values
-    peaks = [f[i:i + k].max(axis=0) for i in range(0, n, k)]
+    peaks = [f[i : i + k].max(axis=0) for i in range(0, n, k)]
     np.testing.assert_array_equal(thin["radial_force"].values, peaks)
     short = thinned(ds, n, ("rotor_speed",))  # short enough: every sample, as it is
     np.testing.assert_array_equal(short["rotor_speed"].values, ds["rotor_speed"].values)

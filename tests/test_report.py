@@ -98,6 +98,14 @@ def test_verdict_box_renders_the_assessment(tmp_path):
     assert box.count("(governing)") == 1
 
 
+def test_run_report_title_names_the_overrides(tmp_path):
+    ds = make_result_dataset(40)
+    ds.attrs["overrides"] = "rotor.mass=65 kg, upper.support=rigid"
+    ds.to_netcdf(tmp_path / "results.nc", engine="h5netcdf")
+    text = write_report(tmp_path).read_text(encoding="utf-8")
+    assert "rotordrop run: synthetic-test (rotor.mass=65 kg, upper.support=rigid)" in text
+
+
 def test_run_report_shows_the_flags_on_its_numbers(tmp_path):
     summary = {
         "ok": True,

@@ -8,6 +8,7 @@ energies in J.
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,7 @@ import xarray as xr
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from rotordrop.display import title
 from rotordrop.units_display import display_unit
 
 __all__ = [
@@ -37,6 +39,7 @@ MM_PER_M = 1e3
 RPM_PER_RAD_S = 60.0 / (2.0 * np.pi)
 DPI = 120
 MAX_PLOT_SAMPLES = 20_000  # figures of longer runs are thinned to this many samples
+TITLE_WIDTH = 75  # characters per line of a figure's title (about an 8-inch figure's width)
 
 _BEARING_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
 
@@ -48,8 +51,10 @@ def _new_figure(width: float = 8.0, height: float = 5.0) -> Figure:
 
 
 def _title(ds: xr.Dataset, what: str) -> str:
+    """`name (its --set overrides): what`, as the run's title names it, wrapped to fit."""
     name = ds.attrs.get("scenario_name")
-    return f"{name}: {what}" if name else what
+    text = f"{title(name, ds.attrs.get('overrides'))}: {what}" if name else what
+    return "\n".join(textwrap.wrap(text, TITLE_WIDTH))
 
 
 def _time_axis(ds: xr.Dataset) -> tuple[np.ndarray, str]:

@@ -13,7 +13,7 @@ import xarray as xr
 
 from rotordrop.analysis import metrics as analysis_metrics
 from rotordrop.assess.verdict import verdict_line
-from rotordrop.display import number_warnings
+from rotordrop.display import number_warnings, title
 from rotordrop.units_display import (
     canonical_key,
     display_unit,
@@ -81,9 +81,11 @@ def run_context(directory: Path, notes: list[str]) -> dict:
     name = attrs.get("scenario_name") or (
         summary.get("scenario_name") if isinstance(summary, dict) else None
     )
+    # the run's --set overrides belong to its name, as in the CLI's and results.nc's title
+    label = title(name, attrs.get("overrides")) if name else directory.resolve().name
     interactive = _interactive_run_figures(ds)
     return {
-        "title": f"rotordrop run: {name or directory.resolve().name}",
+        "title": f"rotordrop run: {label}",
         "kind": "run",
         "alerts": _status_alerts(summary, status) + _number_alerts(summary),
         "notes": notes,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import subprocess
@@ -169,6 +170,32 @@ def test_sweep_table_shows_what_varies_and_the_key_metrics(tmp_path):
     text = console.export_text()
     assert "rotor.mass" in text and "drop.duration" not in text  # only what varies
     assert "2.355" in text and "1.5" in text and "[kN]" in text and "forward" in text
+
+
+def test_sweep_table_keeps_every_number_whole_in_a_narrow_terminal(tmp_path):
+    from rich.console import Console
+
+    metrics = {
+        "peak_radial_force_upper_N": 11043.3,
+        "peak_radial_force_lower_N": 11901.0,
+        "max_hertz_pressure_upper_Pa": 2.426e9,
+        "max_hertz_pressure_lower_Pa": 5.17e9,
+        "whirl_upper": "bouncing",
+    }
+    cases = [
+        {
+            "index": i,
+            "status": "ok",
+            "overrides": {"eccentric.angle": a, "rotor.mass": m},
+            "metrics": {**metrics, "peak_axial_force_N": f},
+        }
+        for i, (a, m, f) in enumerate([("0.0 deg", "25 kg", 1869.4), ("0.09 deg", "45 kg", 2355.1)])
+    ]
+    (tmp_path / "cases.jsonl").write_text("".join(json.dumps(c) + "\n" for c in cases))
+    console = Console(width=80, record=True, file=io.StringIO())
+    console.print(_case_table(tmp_path))
+    text = console.export_text()
+    assert "1.869" in text and "2.355" in text and "11.04" in text and "case" in text
 
 
 def test_paper_prints_the_headline_rows(tmp_path):

@@ -21,6 +21,12 @@ app = typer.Typer(add_completion=False, no_args_is_help=True,
 console = Console()
 err_console = Console(stderr=True)
 
+
+def wide_console() -> Console:
+    """The console for a table wider than 80 columns: the terminal's own, or in a pipe or a log
+    160 columns, so that rows are not wrapped and numbers not cut to an ellipsis."""
+    return console if console.is_terminal else Console(width=160)
+
 DEFAULT_PRESET = "Pang2023"
 
 #: set by `main` (the console script): this process is the command's own and ends with it
@@ -304,16 +310,16 @@ def _case_table(directory: Path) -> Table:
     varied = [k for k in dict.fromkeys(k for r in records for k in (r.get("overrides") or {}))
               if len({str((r.get("overrides") or {}).get(k)) for r in records}) > 1]
     table = Table(title=f"{directory.name}: {len(records)} cases (all metrics: study.nc)")
-    table.add_column("case", justify="right")
+    table.add_column("case", justify="right", min_width=4)
     for k in varied:
         table.add_column(k, no_wrap=True)
     table.add_column("status", min_width=6)
     # one column per metric, each in the one display unit its cases call for
     columns = [row(label, REGISTRY[k].unit, [(r.get("metrics") or {}).get(k) for r in records])
                for k, label in SWEEP_METRICS.items()]
-    for c in columns:
+    for c in columns:  # never narrower than its widest value: a number is not cut to "1.…"
         table.add_column(escape(f"{c.label} [{c.unit}]") if c.unit else c.label, justify="right",
-                         min_width=None if c.unit else 8)
+                         min_width=max([len(v) for v in c.values] + [0 if c.unit else 8]))
     for i, r in enumerate(records):
         table.add_row(str(r.get("index")), *(str(r["overrides"].get(k)) for k in varied),
                       str(r.get("status")), *(c.values[i] for c in columns))
@@ -338,7 +344,7 @@ def sweep(
         check_output_dir(out, "--out")
     path = run_study(study, out, executor=executor, scheduler=scheduler, resume=resume,
                      workers=workers)  # out None: runs/<study name>
-    console.print(_case_table(Path(path)))
+    wide_console().print(_case_table(Path(path)))
     console.print(f"study written to [bold]{path}[/] (cases.jsonl, study.nc; `rotordrop report {path}`)")
 
 
@@ -392,8 +398,7 @@ def assess(
         check_output_dir(out, "--out")
     path, report = run_ensemble(scenario, _overrides(set_), out, samples=samples, executor=executor,
                                 workers=workers, scheduler=scheduler, progress=progress)
-    wide = console if console.is_terminal else Console(width=160)  # a pipe: rows unwrapped
-    wide.print(spread_table(report))
+    wide_console().print(spread_table(report))
     console.print(verdict_text(report), highlight=False, soft_wrap=True)
     console.print(f"ensemble written to [bold]{path}[/] (ensemble.json, ensemble_cases.csv, ensemble_margins.png)")
     if check and not report["passed"]:
@@ -444,8 +449,7 @@ def verify(
     except SolverError as exc:
         err_console.print(f"[bold red]solver failed:[/] {exc}", highlight=False, soft_wrap=True)
         raise typer.Exit(1) from None
-    wide = console if console.is_terminal else Console(width=160)  # a pipe: rows unwrapped
-    wide.print(_verify_table(result))
+    wide_console().print(_verify_table(result))
     if json_out is not None:
         json_out.parent.mkdir(parents=True, exist_ok=True)
         atomic_write_text(json_out, json.dumps(result, indent=1))

@@ -162,7 +162,7 @@ def metric_figure(da, axes: list[str], label: str, unit: str, div_id: str) -> st
                 zmax=hi,
                 colorscale="Viridis",
                 colorbar={"title": {"text": shown}},
-                texttemplate="%{z:.3g}",
+                texttemplate="%{z:.4~g}",  # 4 significant digits as the tables: 2343, not 2.34e+3
                 hovertemplate=f"{axes[0]} %{{x}}<br>{axes[1]} %{{y}}<br>{label} %{{z:.4g}} {shown}<extra></extra>",
             )
         )

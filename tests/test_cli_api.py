@@ -40,6 +40,21 @@ def test_every_metric_is_one_row_of_one_table():
     assert all(len(r.values) == 2 for r in per_bearing)
 
 
+def test_no_row_label_wraps_in_an_80_column_terminal():
+    from rich.console import Console
+
+    from rotordrop.cli import _summary_tables
+
+    summary = {m.key: 12345.6 for m in METRICS}
+    summary |= {f"whirl_dominant_{b}": "forward_whirl_locked" for b in ("upper", "lower")}
+    console = Console(width=80, record=True, file=io.StringIO())
+    for table in _summary_tables(summary, "Pang2023"):
+        console.print(table)
+    lines = console.export_text().splitlines()
+    labels = [r.label for r in display.rotor_rows(summary) + display.bearing_rows(summary)]
+    assert all(any(f"│ {label} " in line for line in lines) for label in labels)
+
+
 def test_units_are_engineering_and_bearings_side_by_side():
     summary = {
         "peak_radial_force_upper_N": 11539.0,

@@ -110,7 +110,7 @@ def _summary_tables(summary: dict, title: str) -> list[Table]:
     bearings = Table(title="per bearing")
     for table, columns, rows in ((rotor, ("value",), rotor_rows(summary)),
                                  (bearings, BEARINGS, bearing_rows(summary))):
-        table.add_column("metric")
+        table.add_column("metric", no_wrap=True)  # a wrapped label reads like two rows
         for c in columns:
             table.add_column(c, justify="right")
         table.add_column("unit")

@@ -66,9 +66,15 @@ def row(label: str, unit: str, values) -> Row:
         if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
     ]
     shown, factor, offset = display_unit(unit, max(sizes, default=0.0))
-    return Row(
-        label, tuple(format_number(v, unit, factor, offset, digits=4) for v in values), shown
-    )
+    return Row(label, tuple(_cell(v, unit, factor, offset) for v in values), shown)
+
+
+def _cell(value, unit: str, factor: float, offset: float) -> str:
+    """One value as its row shows it; a name such as `forward_whirl_locked` with spaces, so that
+    a narrow table can wrap it rather than cut it."""
+    if isinstance(value, str):
+        return value.replace("_", " ")
+    return format_number(value, unit, factor, offset, digits=4)
 
 
 def _label(key: str, unit: str) -> str:

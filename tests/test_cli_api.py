@@ -151,9 +151,14 @@ def test_bearing_loads_take_units():
 
 
 def test_bearings_lists_the_catalogue():
-    res = runner.invoke(app, ["bearings"])
+    res = runner.invoke(app, ["bearings"], env={"COLUMNS": "80"})
     assert res.exit_code == 0
     assert all(name in res.output for name in list_bearings())
+    # whole numbers and readable descriptions in an 80-column terminal
+    assert "65 x 90 x 13" in res.output and "45 x 58 x 7" in res.output
+    assert (
+        "71913C: angular-contact ball bearing 65x90x13 mm, 15 deg, caged, steel balls" in res.output
+    )
 
 
 def test_every_option_has_help():

@@ -281,17 +281,19 @@ def bearings():
 
     from .bearings.catalogue import get_bearing, list_bearings
 
-    names = list_bearings()
     table = Table(title="bearing catalogue (docs/bearings.md; sources in catalogue.toml)")
-    table.add_column("name", no_wrap=True, min_width=max(map(len, names)))
+    table.add_column("name", no_wrap=True)
     for col in ("d x D x B [mm]", "angle [°]", "balls", "C_r [kN]", "C_0r [kN]"):
-        table.add_column(escape(col), justify="right")
-    table.add_column("description")
-    for name in names:
+        table.add_column(escape(col), justify="right", no_wrap=True)
+    notes = []
+    for name in list_bearings():
         b = get_bearing(name)
         table.add_row(name, f"{b.d * 1e3:g} x {b.D * 1e3:g} x {b.B * 1e3:g}", f"{math.degrees(b.alpha0):g}",
-                      str(b.Z), f"{b.C_r / 1e3:.3g}", f"{b.C_0r / 1e3:.3g}", escape(b.description))
-    console.print(table)
+                      str(b.Z), f"{b.C_r / 1e3:.3g}", f"{b.C_0r / 1e3:.3g}")
+        notes.append(f"[bold]{name}[/]: {escape(b.description)}")
+    console.print(table)  # 75 columns: the descriptions below it, a line each, fit any terminal
+    for line in notes:
+        console.print(line, highlight=False)
 
 
 #: the metrics of `sweep`'s case table (registry keys, shown in engineering units)

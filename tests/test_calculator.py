@@ -31,6 +31,17 @@ def test_axial_stiffness_of_71913C_at_rotor_weight():
     assert r["hertz_ok"] and r["max_hertz_pressure_Pa"] < r["hertz_limit_Pa"]
 
 
+def test_a_purely_axial_load_leaves_the_ring_centred():
+    # by symmetry exactly; the solver alone leaves ~1e-21 m ("-3.27e-15 µm" in the table)
+    d = equilibrium(get_bearing("71913C"), 441.0, 0.0)
+    assert d[0] == 0.0 and d[1] == 0.0 and d[2] < -1e-5
+    r = calculate("71913C", 441.0, 0.0)
+    assert r["ring_dx_m"] == 0.0 and r["ring_dy_m"] == 0.0
+    # a radial load moves the ring sideways, and the axial one down, both well above the floor
+    d = equilibrium(get_bearing("71913C"), 441.0, 500.0)
+    assert d[0] > 1e-7 and d[1] == 0.0 and d[2] < -1e-5
+
+
 def test_stribeck_radial_load_zero_clearance():
     # zero clearance, rigid rings: δ_j = δ_r cos ψ_j, so Q_j = Q_max cos^1.5 ψ_j and
     # F_r = Q_max Σ cos^2.5 ψ_j (loaded half) -> Q_max = F_r / Σ ≈ 4.37 F_r/Z (Z → ∞);

@@ -118,6 +118,9 @@ def equilibrium(bearing: BearingData, axial_N: float, radial_x_N: float, radial_
                            + (" (preloaded pair)" if preloaded else ""))
     d = np.zeros(3)
     d[:n] = best[0] * scale
+    # a component at rounding level of the largest (1e-21 m across a 13 µm axial shift) is the
+    # solver's noise where symmetry makes it zero: report it as the zero it is
+    d[np.abs(d) < 1e-9 * np.max(np.abs(d))] = 0.0
     return d
 
 

@@ -27,6 +27,7 @@ def wide_console() -> Console:
     160 columns, so that rows are not wrapped and numbers not cut to an ellipsis."""
     return console if console.is_terminal else Console(width=160)
 
+
 DEFAULT_PRESET = "Pang2023"
 
 #: set by `main` (the console script): this process is the command's own and ends with it

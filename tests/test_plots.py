@@ -251,6 +251,24 @@ def test_save_run_figures_writes_valid_pngs(result_ds, tmp_path):
         assert len(data) > 10_000
 
 
+def test_lines_drawn_in_pieces_have_no_gaps(tmp_path):
+    """save_run_figures draws long lines in pieces (memory); the pixels must be those of one
+    whole, unsimplified path: steep force pulses once showed gaps."""
+    import matplotlib
+    from matplotlib.image import imread
+
+    from rotordrop.plots.figures import DPI, draw, thin_for_figures
+
+    ds = make_result_dataset(10001)
+    t = ds["time"].values
+    pulses = 2000.0 * np.clip(np.sin(2 * np.pi * 80.0 * t), 0.0, None) ** 2 * (0.3 + t / 0.1)
+    ds["axial_force"] = (("time", "bearing"), np.column_stack([pulses, np.zeros_like(t)]))
+    save_run_figures(ds, tmp_path)
+    with matplotlib.rc_context({"agg.path.chunksize": 0, "path.simplify": False}):
+        draw(plot_forces, ds, thin_for_figures(ds)).savefig(tmp_path / "whole.png", dpi=DPI)
+    np.testing.assert_array_equal(imread(tmp_path / "forces.png"), imread(tmp_path / "whole.png"))
+
+
 def test_hertz_pressure_plot_keeps_a_one_sample_peak_and_draws_the_limit():
     """A long run is thinned for the figures (`draw`, as `save_run_figures` and `Result.plot`
     draw them), but a stride would skip a one-sample peak: the pressure figure draws each

@@ -471,7 +471,9 @@ def _spindown(ds: xr.Dataset) -> Figure:
 LONG_RUN_FIGURES = {"spindown.png": _spindown}
 SPINDOWN_FIGURE_MIN_S = 5.0
 #: Agg draws a line in pieces of this many segments: its rasteriser's memory grows with the
-#: line's length in pixels (a 20 000-sample orbit took 240 MB), a piece's does not
+#: line's length in pixels (a 20 000-sample orbit took 240 MB), a piece's does not. Path
+#: simplification goes off with it: together they left gaps in steep lines (the default drop's
+#: axial force pulses), and without simplification the pieces draw the same pixels as one path
 AGG_PATH_CHUNK = 1000
 
 
@@ -504,7 +506,7 @@ def save_run_figures(ds: xr.Dataset, outdir: str | Path, *, dpi: int = DPI) -> l
     plots = FIGURE_FILES | (LONG_RUN_FIGURES if long_run else {})
     thin = thin_for_figures(ds)
     written = []
-    with matplotlib.rc_context({"agg.path.chunksize": AGG_PATH_CHUNK}):
+    with matplotlib.rc_context({"agg.path.chunksize": AGG_PATH_CHUNK, "path.simplify": False}):
         for filename, plot in plots.items():
             fig = draw(plot, ds, thin)
             path = outdir / filename

@@ -105,7 +105,7 @@ def test_a_warning_for_every_flag():
     assert flagged[3].startswith(
         "energy residual 0.00108 of the dissipated energy, beyond the 0.001 "
     )
-    assert "rotordrop verify" in flagged[3]
+    assert "rotordrop verify" in flagged[3] and "shorter drop.duration" in flagged[3]
 
 
 @pytest.mark.parametrize("residual", [None, 0.0, 2.4e-4, 1e-3])

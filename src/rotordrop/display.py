@@ -150,8 +150,8 @@ def number_warnings(summary: dict) -> list[str]:
         out.append(
             f"energy residual {value} of the dissipated energy, beyond the "
             f"{format_number(ENERGY_TARGET, '')} the solver's accuracy is validated to "
-            "(docs/solver.md §5): check this scenario with `rotordrop verify` or tighter "
-            "solver tolerances"
+            "(docs/solver.md §5): check this scenario with `rotordrop verify` (a long run "
+            "with a shorter drop.duration) or tighter solver tolerances"
         )
     return out
 

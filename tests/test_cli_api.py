@@ -161,6 +161,16 @@ def test_bearings_lists_the_catalogue():
     )
 
 
+def test_help_breaks_no_sentence_mid_line():
+    """The docstrings wrap at 95 columns; the help wraps them at the terminal's width only (typer's
+    rich mode used to keep their line breaks: "the last line is the" / "verdict against ...")."""
+    wide = runner.invoke(app, ["--help"], env={"COLUMNS": "200"}).output
+    assert "the last line is the verdict against the scenario's [limits], PASS or FAIL" in wide
+    own = runner.invoke(app, ["run", "--help"], env={"COLUMNS": "200"}).output
+    assert "1 the integration failed (its partial results" in own
+    assert "Exit status:" in own  # the paragraphs stay apart
+
+
 def test_every_option_has_help():
     import typer.main
 

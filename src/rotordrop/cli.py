@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import gc
+import inspect
 import os
 import sys
 from contextlib import contextmanager
@@ -502,6 +503,20 @@ def report(directory: Path = typer.Argument(..., help="a run or study directory"
 
     path = write_report(directory)
     console.print(f"report: [bold]{path}[/]")
+
+
+def _reflowed_help(typer_app: typer.Typer) -> None:
+    """Give each command its docstring with every paragraph on one line (short help: the first).
+    In rich mode typer keeps a docstring's line breaks, so `rotordrop --help` and `rotordrop run
+    --help` broke sentences mid-line ("the last line is the" / "verdict against ..."). The
+    docstrings are prose, paragraphs apart; the console wraps them at its width."""
+    for info in typer_app.registered_commands:
+        if info.help is None and info.callback.__doc__:
+            paragraphs = [" ".join(p.split()) for p in inspect.cleandoc(info.callback.__doc__).split("\n\n")]
+            info.help, info.short_help = "\n\n".join(paragraphs), paragraphs[0]
+
+
+_reflowed_help(app)
 
 
 #: BLAS thread pools of the console script (a user's own setting wins): rotordrop's matrices

@@ -228,6 +228,28 @@ def test_fields_command_lists_every_field_with_unit_and_range():
     assert "0.01 to 100000 kg" in res.output
 
 
+def test_every_field_says_what_it_means():
+    assert [p for p, spec in FIELDS.items() if not spec.description] == []
+
+
+def test_fields_command_keeps_paths_whole_and_says_what_each_means_in_80_columns():
+    res = runner.invoke(app, ["fields", "upper.friction"], env={"COLUMNS": "80"})
+    lines = res.output.splitlines()
+    assert res.exit_code == 0 and max(map(len, lines)) <= 80
+    i = lines.index("upper.friction.radial.regularisation_speed = 0.01")
+    assert lines[i + 1].strip() == FIELDS["upper.friction.radial.regularisation_speed"].description
+    assert lines[i + 2].strip() == "takes > 0; 1e-06 to 10 m/s"
+
+
+@pytest.mark.parametrize(("prefix", "hint"), [("uper", "did you mean 'upper'?"),
+                                              ("upper.frction", "did you mean 'upper.friction'?"),
+                                              ("zzz", "the fields start with name | description")])
+def test_fields_with_a_prefix_that_matches_nothing_is_an_input_error(prefix, hint):
+    res = runner.invoke(app, ["fields", prefix], env={"COLUMNS": "300"})
+    assert res.exit_code == 2 and f"prefix = {prefix!r}: no scenario field starts with it" in res.output
+    assert hint in res.output and len(res.output.strip().splitlines()) == 1
+
+
 @pytest.mark.parametrize("load", ["1e300", "nan", "-1", "inf"])
 def test_bearing_calculator_loads(load):
     res = runner.invoke(app, ["bearing", "71913C", "--axial", load])

@@ -234,20 +234,28 @@ def show(
 
 
 @app.command()
+@_user_errors
 def fields(prefix: str = typer.Argument("", help="only the paths that start with this, e.g. upper.contact")):
-    """List the scenario fields: dotted path, what each takes (SI unit, range) and its default."""
-    from .scenario import Scenario
-    from .scenario.fields import leaf_fields
+    """List the scenario fields: dotted path and default, what each means and what it takes (SI
+    unit, range)."""
+    from rich.padding import Padding
 
-    table = Table(title="scenario fields (numbers in SI; strings with units are converted)")
-    for col in ("path", "allowed", "default"):
-        table.add_column(col)
+    from .scenario import Scenario
+    from .scenario.fields import leaf_fields, suggest_prefix
+
+    listed = {path: spec for path, spec in leaf_fields().items() if path.startswith(prefix)}
+    if not listed:
+        hint = suggest_prefix(prefix)
+        groups = " | ".join(dict.fromkeys(p.split(".")[0] for p in leaf_fields()))
+        raise InputError("prefix", prefix, "no scenario field starts with it"
+                         + (f"; did you mean {hint!r}?" if hint else f"; the fields start with {groups}"))
+    console.print("[dim]path = default, then what it means and what it takes (in SI)[/]", highlight=False)
     defaults = Scenario()
-    for path, spec in leaf_fields().items():
-        if path.startswith(prefix):
-            value = functools.reduce(getattr, path.split("."), defaults)
-            table.add_row(path, escape(spec.allowed_text()), escape(str(value)))
-    console.print(table)
+    for path, spec in listed.items():  # a list, not a table: a path is never cut, at any width
+        value = functools.reduce(getattr, path.split("."), defaults)
+        console.print(f"[bold]{path}[/] = {escape(str(value))}", highlight=False, soft_wrap=True)
+        for line in (spec.description, f"takes {spec.allowed_text()}"):
+            console.print(Padding(escape(line), (0, 0, 0, 4), expand=False), highlight=False)
 
 
 def _load(text: str, option: str):

@@ -1,4 +1,5 @@
-"""The scenario schema read as data: every leaf field's path, kind, SI unit and allowed range.
+"""The scenario schema read as data: every leaf field's path, kind, SI unit, allowed range and
+meaning.
 
 Used to phrase input errors (the unit and the range of the field at fault), to suggest the
 field a misspelt path meant, and by the tests that walk every field with bad values.
@@ -6,6 +7,7 @@ field a misspelt path meant, and by the tests that walk every field with bad val
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 import types
@@ -19,7 +21,7 @@ from pydantic.fields import FieldInfo
 
 from .schema import Plausible, Quantity, Scenario
 
-__all__ = ["FieldSpec", "field_spec", "leaf_fields", "suggest"]
+__all__ = ["FieldSpec", "field_spec", "leaf_fields", "suggest", "suggest_prefix"]
 
 # units shown beside SI in range messages
 _ALSO = {"rad": ("deg", 180.0 / math.pi), "rad/s": ("rpm", 30.0 / math.pi)}
@@ -37,6 +39,7 @@ class FieldSpec:
     hi: float | None = None
     choices: tuple = ()
     optional: bool = False
+    description: str = ""  # what the field means (its schema description)
 
     def allows(self, x: float) -> bool:
         """Whether the SI number `x` is inside this field's range."""
@@ -110,6 +113,10 @@ def _bounds(meta) -> dict:
 
 
 def _spec(path: str, info: FieldInfo) -> FieldSpec:
+    return dataclasses.replace(_kind(path, info), description=info.description or "")
+
+
+def _kind(path: str, info: FieldInfo) -> FieldSpec:
     tp, meta, optional = _metadata(info)
     origin = typing.get_origin(tp)
     if origin is typing.Literal:
@@ -155,4 +162,12 @@ def suggest(path: str) -> str | None:
     if len(tail) >= 1 and "." not in path:
         return tail[0]
     close = difflib.get_close_matches(path, paths, n=1, cutoff=0.75)
+    return close[0] if close else None
+
+
+def suggest_prefix(prefix: str) -> str | None:
+    """The group or path (`upper`, `upper.friction`, `rotor.mass`) a misspelt prefix most likely
+    meant, or None."""
+    groups = {".".join(p.split(".")[:i]) for p in leaf_fields() for i in range(1, p.count(".") + 2)}
+    close = difflib.get_close_matches(prefix, sorted(groups), n=1, cutoff=0.75)
     return close[0] if close else None

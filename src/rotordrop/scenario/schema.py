@@ -160,7 +160,9 @@ class Drop(_Model):
         0.5, description="simulated time after the drop (s)")
     stop_speed: Annotated[AngularSpeed, NonNegative, Plausible(0.0, 1e5)] = Field(
         0.0, description="stop early once the rotor spins slower than this (rad/s); 0 = never")
-    initial_state: Literal["amb_steady_state", "centered", "prescribed"] = "amb_steady_state"
+    initial_state: Literal["amb_steady_state", "centered", "prescribed"] = Field(
+        "amb_steady_state", description="the rotor's state at the drop: its synchronous orbit in the AMB, "
+        "the unbalance orbit about the centre line, or the [prescribed] table (docs/model.md §3.1)")
     amb_decay_time: Annotated[Time, NonNegative, Plausible(0.0, 10.0)] = Field(
         0.0, description="τ of the AMB force decay F(0)·exp(−t/τ) (s); 0 = instant failure")
     drive_torque: Annotated[Torque, Plausible(-1e4, 1e4)] = Field(0.0, description="motor torque after the drop (N m)")
@@ -172,7 +174,9 @@ class Eccentric(_Model):
     """The seed's eccentric angle ζ and how it is read (docs/model.md §3)."""
 
     angle: Annotated[Angle, NonNegative, Plausible(0.0, 0.1)] = Field(0.0, description="eccentric angle ζ (rad)")
-    reading: Literal["inclined_axis", "couple_unbalance"] = "inclined_axis"
+    reading: Literal["inclined_axis", "couple_unbalance"] = Field(
+        "inclined_axis", description="ζ as the geometric axis held inclined and whirling at t = 0, or as "
+        "a principal axis inclined by ζ, a sustained couple (docs/model.md §3)")
     phase: Annotated[Angle, PHASE] = Field(0.0, description="azimuth of the inclination at t = 0 (rad)")
 
 
@@ -196,16 +200,16 @@ PrescribedRate = Annotated[AngularSpeed, Plausible(-1e4, 1e4)]
 class Prescribed(_Model):
     """Initial state for drop.initial_state = "prescribed" (geometric axis, SI)."""
 
-    x: PrescribedLength = 0.0
-    y: PrescribedLength = 0.0
-    z: PrescribedLength = 0.0
-    theta_x: PrescribedAngle = 0.0
-    theta_y: PrescribedAngle = 0.0
-    vx: PrescribedSpeed = 0.0
-    vy: PrescribedSpeed = 0.0
-    vz: PrescribedSpeed = 0.0
-    omega_x: PrescribedRate = 0.0
-    omega_y: PrescribedRate = 0.0
+    x: PrescribedLength = Field(0.0, description="x of the geometric axis at the CoM height, from levitation (m)")
+    y: PrescribedLength = Field(0.0, description="y of the geometric axis at the CoM height, from levitation (m)")
+    z: PrescribedLength = Field(0.0, description="z of the rotor, up from its levitated height (m)")
+    theta_x: PrescribedAngle = Field(0.0, description="tilt θx of the geometric axis about x (rad)")
+    theta_y: PrescribedAngle = Field(0.0, description="tilt θy of the geometric axis about y (rad)")
+    vx: PrescribedSpeed = Field(0.0, description="ẋ (m/s)")
+    vy: PrescribedSpeed = Field(0.0, description="ẏ (m/s)")
+    vz: PrescribedSpeed = Field(0.0, description="ż (m/s)")
+    omega_x: PrescribedRate = Field(0.0, description="tilt rate θ̇x (rad/s)")
+    omega_y: PrescribedRate = Field(0.0, description="tilt rate θ̇y (rad/s)")
 
 
 class Environment(_Model):
@@ -224,7 +228,8 @@ class Environment(_Model):
 
 
 class ContactLaw(_Model):
-    law: Literal[CONTACT.names] = "impact"  # the registry's names (physics/laws.py)
+    law: Literal[CONTACT.names] = Field(  # the registry's names (physics/laws.py)
+        "impact", description="normal-force law F(δ, δ̇) of this contact (docs/laws.md §3)")
     exponent: Annotated[Number, Positive, Plausible(1.0, 3.0)] = Field(1.5, description="n")
     # after law and exponent: the unit of k (N/m^n) depends on n (kelvin: n = 1)
     stiffness: Annotated[float, Positive, Plausible(1e3, 1e18)] | None = Field(
@@ -258,9 +263,9 @@ SlipSpeed = Annotated[Speed, Positive, Plausible(1e-6, 10.0)]
 
 
 class FrictionLaw(_Model):
-    law: Literal[FRICTION.names] = "adams"
-    mu_dynamic: Mu = 0.1
-    mu_static: Mu = 0.3
+    law: Literal[FRICTION.names] = Field("adams", description="friction coefficient μ(slip) (docs/laws.md §7)")
+    mu_dynamic: Mu = Field(0.1, description="μ_d, the sliding friction coefficient")
+    mu_static: Mu = Field(0.3, description="μ_s, the static (peak) friction coefficient (stribeck, adams)")
     regularisation_speed: SlipSpeed = Field(0.01, description="v_ε of tanh(v/v_ε) (coulomb, stribeck) (m/s)")
     stribeck_speed: SlipSpeed = Field(0.05, description="v_s (m/s)")
     stiction_speed: SlipSpeed = Field(0.01, description="adams stiction transition speed (m/s)")
@@ -293,22 +298,23 @@ class Lumped(_Model):
 
     radial_stiffness: Annotated[HertzStiffness, Positive, Plausible(1e3, 1e15)] = Field(
         2.0e10, description="K radial (N/m^1.5)")
-    radial_damping: SupportDamping = 200.0
+    radial_damping: SupportDamping = Field(200.0, description="C radial (N s/m)")
     axial_stiffness: Annotated[HertzStiffness, Positive, Plausible(1e3, 1e15)] = Field(
         1.0e10, description="K axial (N/m^1.5)")
-    axial_damping: SupportDamping = 200.0
+    axial_damping: SupportDamping = Field(200.0, description="C axial (N s/m)")
 
 
 HousingStiffness = Annotated[Stiffness, Positive, Plausible(1e2, 1e12)]
 
 
 class Housing(_Model):
-    fixed: bool = True
+    fixed: bool = Field(True, description="the outer ring is fixed; false: a housing mass on springs "
+                        "(docs/model.md §9)")
     mass: Annotated[Mass, Positive, Plausible(1e-3, 1e5)] = Field(2.0, description="housing mass on its support (kg)")
-    radial_stiffness: HousingStiffness = 5.0e7
-    radial_damping: SupportDamping = 2.0e3
-    axial_stiffness: HousingStiffness = 5.0e7
-    axial_damping: SupportDamping = 2.0e3
+    radial_stiffness: HousingStiffness = Field(5.0e7, description="K_w, the housing's radial spring (N/m)")
+    radial_damping: SupportDamping = Field(2.0e3, description="C_w, the housing's radial damping (N s/m)")
+    axial_stiffness: HousingStiffness = Field(5.0e7, description="the housing's axial spring (N/m)")
+    axial_damping: SupportDamping = Field(2.0e3, description="the housing's axial damping (N s/m)")
 
 
 class TouchdownBearing(_Model):
@@ -316,7 +322,9 @@ class TouchdownBearing(_Model):
     arrangement: Literal["single", "pair"] = Field(
         "pair", description="one bearing or a face-to-face (DF) pair with clamped inner rings")
     position: Annotated[Length, POSITION] = Field(0.1, description="height of the bearing centre above the rotor CoM (m)")
-    support: Literal["balls", "lumped", "rigid"] = "balls"
+    support: Literal["balls", "lumped", "rigid"] = Field(
+        "balls", description="what carries the inner ring: the per-ball set, the [lumped] spring-damper, "
+        "or nothing (rigid: the ring only spins) (docs/model.md §8)")
     axial_contact: bool = Field(True, description="the collision pad hits this bearing's inner-ring face")
     pad_height: Annotated[Length, POSITION] | None = Field(
         None, description="height of the pad face above the CoM (m); default: top face of the inner rings")
@@ -421,7 +429,7 @@ class Solver(_Model):
     output_rate: Annotated[Rate, Positive, Plausible(1.0, 1e7)] = Field(
         20000.0, description="samples per second of simulated time (Hz)")
     max_steps: Annotated[Count, Field(ge=1, le=10**10)] = Field(50_000_000, description="give up after this many steps")
-    store_ball_loads: bool = False
+    store_ball_loads: bool = Field(False, description="write every ball's load to results.nc (ball_load)")
     stream: bool = Field(False, description="write results.nc chunk by chunk as the run goes (bounded memory: long coast-downs)")
     chunk: Annotated[Time, Positive, Plausible(1e-5, 10.0)] = Field(
         0.005, description="simulated time per compiled call (progress, checks) (s)")
@@ -548,9 +556,9 @@ class Thermal(_Model):
 
 
 class Scenario(_Model):
-    name: str = "custom"
-    description: str = ""
-    citation: str = ""
+    name: str = Field("custom", description="the scenario's name, in titles and results.nc's attrs")
+    description: str = Field("", description="what the scenario is, in a sentence")
+    citation: str = Field("", description="where its data come from")
     assumptions: dict[str, str] = Field(default_factory=dict, description="assumed values and why")
     rotor: Rotor = Rotor()
     drop: Drop = Drop()

@@ -99,9 +99,8 @@ def test_a_warning_for_every_flag():
     )
     assert len(flagged) == 4
     assert "incomplete" in flagged[0] and "solver status 1: step size collapsed" in flagged[1]
-    assert (
-        flagged[2].startswith("lower bearing") and "0.03 mm" in flagged[2] and "valid" in flagged[2]
-    )
+    assert flagged[2].startswith("lower bearing: contact penetration (radial 0.03 mm) beyond 10 %")
+    assert "valid" in flagged[2]  # and no "axial —": the lower bearing has no axial contact
     assert flagged[3].startswith(
         "energy residual 0.00108 of the dissipated energy, beyond the 0.001 "
     )

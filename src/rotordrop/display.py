@@ -137,10 +137,10 @@ def number_warnings(summary: dict) -> list[str]:
     out = []
     for b in BEARINGS:
         if summary.get(f"penetration_suspect_{b}"):
+            depths = ((kind, summary.get(f"max_penetration_{kind}_{b}_m")) for kind in ("axial", "radial"))
+            shown = ", ".join(f"{kind} {_mm(d)}" for kind, d in depths if d is not None)  # a contact it has
             out.append(
-                f"{b} bearing: contact penetration (axial "
-                f"{_mm(summary.get(f'max_penetration_axial_{b}_m'))}, radial "
-                f"{_mm(summary.get(f'max_penetration_radial_{b}_m'))}) beyond "
+                f"{b} bearing: contact penetration ({shown}) beyond "
                 f"{PENETRATION_SUSPECT_FRACTION * 100:g} % of its clearance: the contact law is outside "
                 "the small-penetration range it is valid for (docs/metrics.md)"
             )

@@ -94,17 +94,21 @@ def test_a_warning_for_every_flag():
             "metrics_valid_until_s": 0.1,
             "penetration_suspect_lower": True,
             "max_penetration_radial_lower_m": 3e-5,
+            "penetration_suspect_upper": True,  # a horizontal drop's: the pad never touched
+            "max_penetration_axial_upper_m": -1.07e-4,
+            "max_penetration_radial_upper_m": 7.74e-5,
             "energy_residual_relative": 1.08e-3,
         }
     )
-    assert len(flagged) == 4
+    assert len(flagged) == 5
     assert "incomplete" in flagged[0] and "solver status 1: step size collapsed" in flagged[1]
-    assert flagged[2].startswith("lower bearing: contact penetration (radial 0.03 mm) beyond 10 %")
-    assert "valid" in flagged[2]  # and no "axial —": the lower bearing has no axial contact
-    assert flagged[3].startswith(
+    assert flagged[2].startswith("upper bearing: contact penetration (radial 0.0774 mm) beyond")
+    assert flagged[3].startswith("lower bearing: contact penetration (radial 0.03 mm) beyond 10 %")
+    assert "valid" in flagged[3]  # and no "axial —": the lower bearing has no axial contact
+    assert flagged[4].startswith(
         "energy residual 0.00108 of the dissipated energy, beyond the 0.001 "
     )
-    assert "rotordrop verify" in flagged[3] and "shorter drop.duration" in flagged[3]
+    assert "rotordrop verify" in flagged[4] and "shorter drop.duration" in flagged[4]
 
 
 @pytest.mark.parametrize("residual", [None, 0.0, 2.4e-4, 1e-3])

@@ -294,6 +294,16 @@ def test_ring_spinup_and_speeds(summary):
     assert summary["rotor_speed_end_rad_s"] == pytest.approx(spin(T_END))
 
 
+def test_no_spinup_of_a_rotor_that_does_not_spin():
+    """drop.speed = 0: the rotor's speed is rounding (1e-8 rad/s), the rings' friction noise
+    (1e-6 rad/s); 90 % of nothing is reached at once, so spin-up also asks for 1 rad/s."""
+    ds = make_drop().copy(deep=True)
+    ds["rotor_speed"][:] = 8e-9
+    ds["ring_speed"][:] = 2.6e-6
+    s = summarize(ds)
+    assert s["ring_spinup_time_upper_s"] is None and s["ring_spinup_time_lower_s"] is None
+
+
 def test_energy_and_solver(summary):
     assert summary["energy_dissipated_J"] == pytest.approx(10.0)
     assert summary["energy_residual_relative"] == pytest.approx(0.02 / 10.0)

@@ -138,7 +138,8 @@ def number_warnings(summary: dict) -> list[str]:
     for b in BEARINGS:
         if summary.get(f"penetration_suspect_{b}"):
             depths = ((kind, summary.get(f"max_penetration_{kind}_{b}_m")) for kind in ("axial", "radial"))
-            shown = ", ".join(f"{kind} {_mm(d)}" for kind, d in depths if d is not None)  # a contact it has
+            # the contacts that touched (negative: the closest approach of one that never did)
+            shown = ", ".join(f"{kind} {_mm(d)}" for kind, d in depths if d is not None and d > 0)
             out.append(
                 f"{b} bearing: contact penetration ({shown}) beyond "
                 f"{PENETRATION_SUSPECT_FRACTION * 100:g} % of its clearance: the contact law is outside "

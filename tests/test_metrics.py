@@ -461,6 +461,16 @@ def test_whirl_negative_spin():
     assert w["type"] == "backward" and w["frequency_ratio"] == pytest.approx(-1.0)
 
 
+def test_an_orbit_of_a_rotor_that_does_not_spin_has_no_whirl_direction():
+    """drop.speed = 0: the spin is rounding (8e-9 rad/s); an orbit turning over it used to get a
+    ratio of ~1e10 and a whirl direction."""
+    x, y = CR * np.cos(-300.0 * T), CR * np.sin(-300.0 * T)
+    w = whirl(x, y, T, 8e-9, contact=np.ones_like(T), clearance=CR)
+    assert math.isnan(w["frequency_ratio"]) and w["type"] == "rub"
+    slow = whirl(x, y, T, 1.0, contact=np.ones_like(T), clearance=CR)  # 1 rad/s spins
+    assert slow["type"] == "backward" and slow["frequency_ratio"] == pytest.approx(-300.0)
+
+
 def test_whirl_none():
     x, y = 0.5 * CR * np.cos(W * T), 0.5 * CR * np.sin(W * T)
     w = whirl(x, y, T, W, contact=np.zeros_like(T), clearance=CR)

@@ -49,6 +49,14 @@ def test_a_circle_in_contact_whirls_with_its_direction(rate, slip, expected):
     assert np.all(_circle(rate, slip)[INSIDE] == expected)
 
 
+def test_an_orbit_turning_about_a_rotor_that_does_not_spin_has_no_direction():
+    """drop.speed = 0: the spin is rounding (8e-9 rad/s); the orbit's rate over it would be a
+    ratio of ~1e10, a backward whirl. Below MIN_SPIN it is rub, as an orbit that does not turn."""
+    x, y = C * np.cos(-300.0 * T), C * np.sin(-300.0 * T)
+    code = classify(T, x, y, 8e-9, np.ones(T.size), np.ones(T.size), C, WINDOW, 0.01)
+    assert np.all(code == RUB)
+
+
 def test_a_resting_contact_that_does_not_turn_is_rub():
     rng = np.random.default_rng(1)
     x, y = C + 1e-7 * rng.standard_normal(T.size), 1e-7 * rng.standard_normal(T.size)

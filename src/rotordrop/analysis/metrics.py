@@ -25,7 +25,7 @@ import numpy as np
 from ..assess.thermal import NODES as THERMAL_NODES
 from ..assess.thermal import SOURCES as HEAT_SOURCES
 from . import chunked
-from .orbit import WHIRL_REGIMES, WhirlSums, fit_ellipse_blocks
+from .orbit import MIN_SPIN, WHIRL_REGIMES, WhirlSums, fit_ellipse_blocks
 
 __all__ = [
     "Metric",
@@ -42,7 +42,6 @@ __all__ = [
     "SETTLED_FRACTION",
     "DEPTH_WINDOW_S",
     "SPINUP_FRACTION",
-    "SPINUP_MIN_SPEED",
     "PENETRATION_SUSPECT_FRACTION",
     "ENERGY_TARGET",
 ]
@@ -55,10 +54,9 @@ MEAN_AXIAL_FROM_S = 0.1
 SETTLED_FRACTION = 0.10
 #: window of ``axial_depth_amplitude_0p2_0p5s_m`` [s]
 DEPTH_WINDOW_S = (0.2, 0.5)
-#: ring spin-up: ring_speed reaches this fraction of rotor_speed, and at least this speed [rad/s]
-#: (≈ 10 r/min: a rotor that does not spin, dropped at drop.speed = 0, spins no ring up)
+#: ring spin-up: ring_speed reaches this fraction of rotor_speed, and at least MIN_SPIN (a rotor
+#: that does not spin, dropped at drop.speed = 0, spins no ring up)
 SPINUP_FRACTION = 0.9
-SPINUP_MIN_SPEED = 1.0
 #: a penetration beyond this fraction of its clearance flags the run as suspect
 PENETRATION_SUSPECT_FRACTION = 0.10
 #: the fast solver tier's energy target: energy_residual_relative at most this (docs/solver.md
@@ -320,8 +318,7 @@ class _Bearing:
 
     def spinup_time(self):
         """From the bearing's first contact (interpolated, earliest of axial and radial) to the
-        first time ring_speed reaches SPINUP_FRACTION of rotor_speed and SPINUP_MIN_SPEED
-        (interpolated)."""
+        first time ring_speed reaches SPINUP_FRACTION of rotor_speed and MIN_SPIN (interpolated)."""
         ds, rotor_speed, ring_speed = self.run.ds, self.run.rotor_speed, self.series("ring_speed")
         starts = [s for kind in ("axial", "radial") if (s := _first_contact(ds, kind, self.b))]
         if not (starts and ring_speed is not None and rotor_speed is not None):
@@ -332,7 +329,7 @@ class _Bearing:
             w = rotor_speed(blk)
             sgn = np.sign(w)
             sgn[sgn == 0] = 1.0
-            return ring_speed(blk) * sgn - np.maximum(SPINUP_FRACTION * np.abs(w), SPINUP_MIN_SPEED)
+            return ring_speed(blk) * sgn - np.maximum(SPINUP_FRACTION * np.abs(w), MIN_SPIN)
 
         g = chunked.Of(ring_speed.names + rotor_speed.names, gap)
         hit = chunked.Of(g.names, lambda blk: np.nan_to_num(g(blk), nan=-np.inf) >= 0)

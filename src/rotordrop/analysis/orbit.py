@@ -42,6 +42,9 @@ WHIRL_REGIMES = (
     "forward_whirl_locked",
 )
 
+#: a rotor whose mean spin is slower than this [rad/s] (≈ 10 r/min) does not spin: its orbit has
+#: no frequency ratio and no whirl direction (a drop at drop.speed = 0, whose spin is rounding).
+MIN_SPIN = 1.0
 #: contact fraction at or above which the orbit is "mostly in contact" (rub vs bouncing).
 CONTACT_FRACTION_MOSTLY = 0.5
 #: a steady rotation needs at least this many net revolutions of the orbit ...
@@ -388,7 +391,7 @@ class WhirlSums:
             coherence = abs(self.net) / self.travelled if self.travelled > 0 else 0.0
             duration = float(self.angle[0] - self.t_first)
             mean_spin = self.spin_sum / self.spin_n if self.spin_n else nan
-            if duration > 0 and math.isfinite(mean_spin) and mean_spin != 0.0:
+            if duration > 0 and math.isfinite(mean_spin) and abs(mean_spin) >= MIN_SPIN:
                 ratio = (self.net / duration) / mean_spin
         if steady_rotation(revolutions, ratio, coherence):
             kind = "forward" if ratio > 0 else "backward"
@@ -420,7 +423,7 @@ def whirl_windows(t, x, y, spin, contact, slip, clearance, window) -> dict:
     """The quantities of :func:`whirl` per sample, over a centred window of `window` [s]
     instead of the whole record (docs/assessment.md §7): ``contact_share``,
     ``revolutions`` (net turns of the orbit's polar angle), ``ratio`` (its mean rate over the
-    mean spin, signed; NaN without spin), ``coherence``, ``mean_slip`` (mean of `slip` [m/s]
+    mean spin, signed; NaN where the mean spin is below MIN_SPIN), ``coherence``, ``mean_slip`` (mean of `slip` [m/s]
     over the window's contact samples; inf without contact) and ``n_contact`` (contact
     samples). Arrays over t; `contact` flags and `slip` over t, the rest as for :func:`whirl`
     (samples nearer the centre than ANGLE_RADIUS_FRACTION × clearance carry no angle)."""
@@ -439,7 +442,7 @@ def whirl_windows(t, x, y, spin, contact, slip, clearance, window) -> dict:
     return {
         "contact_share": np.where(span > 0, _ratio(contact_time, span), n_contact > 0),
         "revolutions": net / (2.0 * math.pi),
-        "ratio": _ratio(net, spin_time, np.nan),
+        "ratio": np.where(np.abs(spin_time) >= MIN_SPIN * span, _ratio(net, spin_time, np.nan), np.nan),
         "coherence": _ratio(np.abs(net), travelled),
         "mean_slip": _ratio(slip_sum, n_contact, np.inf),
         "n_contact": n_contact,

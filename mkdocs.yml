@@ -33,6 +33,7 @@ nav:
   - Bearings: bearings.md
   - Solver: solver.md
   - Inputs: inputs.md
+  - Scenario fields: fields.md
   - Outputs: outputs.md
   - Metrics: metrics.md
   - Assessment: assessment.md

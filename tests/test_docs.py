@@ -128,3 +128,10 @@ def test_the_contracts_table_is_the_output_registry():
 
     text = (ROOT / "docs" / "dev" / "contracts.md").read_text(encoding="utf-8")
     assert markdown_table() in text, "regenerate the table: rotordrop.output_registry.markdown_table()"
+
+
+def test_the_fields_page_is_the_schema():
+    from rotordrop.scenario.fields import markdown_reference
+
+    text = (ROOT / "docs" / "fields.md").read_text(encoding="utf-8")
+    assert markdown_reference() in text, "regenerate the table: rotordrop.scenario.fields.markdown_reference()"

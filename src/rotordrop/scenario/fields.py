@@ -21,7 +21,7 @@ from pydantic.fields import FieldInfo
 
 from .schema import Plausible, Quantity, Scenario
 
-__all__ = ["FieldSpec", "field_spec", "leaf_fields", "suggest", "suggest_prefix"]
+__all__ = ["FieldSpec", "field_spec", "leaf_fields", "markdown_reference", "suggest", "suggest_prefix"]
 
 # units shown beside SI in range messages
 _ALSO = {"rad": ("deg", 180.0 / math.pi), "rad/s": ("rpm", 30.0 / math.pi)}
@@ -171,3 +171,35 @@ def suggest_prefix(prefix: str) -> str | None:
     groups = {".".join(p.split(".")[:i]) for p in leaf_fields() for i in range(1, p.count(".") + 2)}
     close = difflib.get_close_matches(prefix, sorted(groups), n=1, cutoff=0.75)
     return close[0] if close else None
+
+
+def _cell(text) -> str:
+    return str(text).replace("|", "\\|")
+
+
+def markdown_reference() -> str:
+    """The table of every field for docs/fields.md: path, default, what it takes, what it means.
+    The two bearings share their fields (one row `{upper,lower}.…`, both defaults where they
+    differ). docs/fields.md holds it (tested): paste this function's text there after a change."""
+    from functools import reduce
+
+    defaults = Scenario()
+
+    def default(path):
+        value = reduce(getattr, path.split("."), defaults)
+        if isinstance(value, bool):
+            return str(value).lower()
+        return "—" if value is None else f'`"{value}"`' if isinstance(value, str) else value
+
+    rows = ["| field | default | takes | meaning |", "|---|---|---|---|"]
+    for path, spec in leaf_fields().items():
+        if path.startswith("lower."):
+            continue  # with its upper twin
+        shown, value = path, default(path)
+        if path.startswith("upper."):
+            twin = "lower." + path.removeprefix("upper.")
+            shown = "{upper,lower}." + path.removeprefix("upper.")
+            if default(twin) != value:
+                value = f"{value} / {default(twin)}"
+        rows.append(f"| `{shown}` | {_cell(value)} | {_cell(spec.allowed_text())} | {_cell(spec.description)} |")
+    return "\n".join(rows) + "\n"

@@ -47,6 +47,19 @@ def test_none_turns_an_optional_field_off_in_toml_and_on_the_command_line(tmp_pa
     assert load_scenario("Pang2023-coastdown").solver.energy_rtol is None  # the preset's choice
 
 
+def test_a_text_field_on_the_command_line_takes_a_name_that_reads_as_a_number():
+    """`--set lower.bearing=61809`: the deep-groove bearings' names are numbers; a text field takes
+    the word as it is (before, "expected text (a quoted string)"). A number field still reads TOML."""
+    from rotordrop.scenario import parse_override
+
+    assert parse_override("lower.bearing=61809") == ("lower.bearing", "61809")
+    assert parse_override('lower.bearing="61809"') == ("lower.bearing", "61809")
+    assert parse_override("name=2024") == ("name", "2024")
+    assert parse_override("rotor.mass=45") == ("rotor.mass", 45)
+    res = runner.invoke(app, ["show", "--set", "lower.bearing=61809", "--set", "name=2024"])
+    assert res.exit_code == 0 and 'name = "2024"' in res.output and 'bearing = "61809"' in res.output
+
+
 def test_unknown_preset_and_bearing():
     with pytest.raises(InputError, match="Pang2023"):
         load_scenario("NoSuchPreset")

@@ -97,7 +97,8 @@ def _deep_update(target: dict, update: dict) -> None:
 
 
 def parse_override(text: str) -> tuple[str, Any]:
-    """Parse a CLI override `path=value`; the value is read as TOML when it can be, else as text."""
+    """Parse a CLI override `path=value`; the value is read as TOML when it can be, else as text,
+    and always as text for a text field (the bearing `61809` is a name, not a number)."""
     if "=" not in text:
         raise InputError("--set", text, "expected path=value, e.g. rotor.mass='50 kg'")
     path, raw = text.split("=", 1)
@@ -105,6 +106,9 @@ def parse_override(text: str) -> tuple[str, Any]:
     try:
         value = tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:
+        value = raw
+    spec = field_spec(path)
+    if spec is not None and spec.kind == "text" and not isinstance(value, str):
         value = raw
     return path, value
 

@@ -9,6 +9,7 @@ from rotordrop.cli import app
 from rotordrop.errors import InputError, SolverError
 from rotordrop.scenario import load_scenario
 from rotordrop.simulate import simulate
+from rotordrop.solve.integrate import _advance as REAL_ADVANCE
 
 runner = CliRunner()
 
@@ -110,6 +111,56 @@ def test_solver_failure_keeps_partial_results(tmp_path):
     assert res.exit_code == 1
     assert (tmp_path / "results.nc").exists()
     assert json.loads((tmp_path / "summary.json").read_text())["rotor_speed_end_rad_s"] > 0
+
+
+def _ctrl_c_after(monkeypatch, calls: int):
+    """Ctrl-C as the user presses it: a KeyboardInterrupt between two compiled chunks."""
+    from rotordrop.solve import integrate
+
+    seen = []
+
+    def advance(*args):
+        seen.append(1)
+        if len(seen) > calls:
+            raise KeyboardInterrupt
+        return REAL_ADVANCE(*args)
+
+    monkeypatch.setattr(integrate, "_advance", advance)
+
+
+def test_ctrl_c_keeps_the_results_so_far(tmp_path, monkeypatch):
+    """Interrupted carries the Result up to the last whole chunk (status 5, ok false); the CLI
+    writes it as a failed run's and exits 130, as a shell reports Ctrl-C."""
+    from rotordrop.errors import Interrupted
+
+    sc = load_scenario("Pang2023-centric", {"drop.duration": 0.05})
+    _ctrl_c_after(monkeypatch, 3)  # three chunks of solver.chunk = 5 ms
+    with pytest.raises(Interrupted) as exc:
+        simulate(sc)
+    part = exc.value.partial
+    assert part.summary["ok"] is False and part.summary["solver_status"] == 5
+    assert part.dataset.time.values[-1] == pytest.approx(0.015)
+    assert "interrupted (Ctrl-C) (t = 0.015 s)" in part.summary["solver_message"]
+    _ctrl_c_after(monkeypatch, 3)
+    res = runner.invoke(app, ["run", "Pang2023-centric", "--set", "drop.duration=0.05",
+                              "--out", str(tmp_path), "--no-figures"], env={"COLUMNS": "200"})
+    assert res.exit_code == 130 and "INTERRUPTED" in res.output  # the table title, wrapped
+    assert "interrupted (Ctrl-C) (t = 0.015 s)" in res.output
+    assert "partial results written to" in res.output and "Traceback" not in res.output
+    saved = json.loads((tmp_path / "summary.json").read_text())
+    assert saved["ok"] is False and saved["solver_status"] == 5
+
+
+def test_ctrl_c_still_stops_whoever_does_not_want_the_results(monkeypatch):
+    """Interrupted is a KeyboardInterrupt and no Exception: an `except Exception` (a study's
+    case runner) lets it through."""
+    sc = load_scenario("Pang2023-centric", {"drop.duration": 0.02})
+    _ctrl_c_after(monkeypatch, 1)
+    with pytest.raises(KeyboardInterrupt):
+        try:
+            simulate(sc)
+        except Exception:  # noqa: BLE001 - what must not catch it
+            pytest.fail("an except Exception caught Ctrl-C")
 
 
 def test_run_writes_results_summary_and_figures(tmp_path):

@@ -148,7 +148,8 @@ def run(
     Exit status: 0 the run finished (whatever the verdict, unless --check); 1 the integration
     failed (its partial results and a summary with ok = false are written); 2 bad input or an
     output that cannot be written (checked before the integration: unwritable, locked, busy or
-    too full); 3 with --check, the run finished and its verdict is FAIL."""
+    too full); 3 with --check, the run finished and its verdict is FAIL; 130 interrupted by
+    Ctrl-C (its partial results are written, as a failed run's)."""
     with _loading():
         from .display import title
         from .inputfiles import check_output_dir
@@ -166,34 +167,48 @@ def run(
                       f"the AMB failure at {sc.drop.speed * 30 / 3.141592653589793:.0f} r/min")
         if is_cached(sc.solver.method) is False:
             console.print("compiling the model (first run only, about 10 s; not in the wall time)")
-        result, failure = _simulate_kept(sc, out, progress)
+        result, failure, code = _simulate_kept(sc, out, progress)
         if result is not None:
             result.save(out, figures=figures)
     if result is not None:
         _print_run(result.summary, title(sc.name, sc.overrides), out, figures)
     if failure is not None:
-        err_console.print(f"[bold red]solver failed:[/] {failure}"
+        head = "" if code == INTERRUPTED else "solver failed: "  # the message says "interrupted"
+        err_console.print(f"[bold red]{head}[/]{failure}"
                           + (f"\npartial results written to {out}" if result is not None else ""),
                           highlight=False, soft_wrap=True)
-        raise typer.Exit(1)
+        raise typer.Exit(code)
     if check and not result.summary["assessment"]["passed"]:
         raise typer.Exit(3)
 
 
+#: exit status of a run stopped by Ctrl-C (128 + SIGINT, as a shell reports it)
+INTERRUPTED = 130
+
+
 def _simulate_kept(sc, out: Path, progress: bool):
-    """(result, None) or, for a failed integration, (its partial result or None, the message)."""
+    """(result, None, 0) or, for a failed or interrupted integration, (its partial result or
+    None, the message, the exit status: 1 or INTERRUPTED). A streamed run's file is already on
+    disk: interrupted, it is left as a kill leaves it (complete = 0), not saved again."""
+    from .errors import Interrupted
     from .simulate import simulate
 
     stream_to = out / "results.nc" if sc.solver.stream else None
     try:
-        return simulate(sc, progress=progress and sys.stderr.isatty(), stream_to=stream_to), None
+        return simulate(sc, progress=progress and sys.stderr.isatty(), stream_to=stream_to), None, 0
     except SolverError as exc:
-        return exc.partial, str(exc)
+        return exc.partial, str(exc), 1
+    except Interrupted as exc:
+        if exc.partial is None:  # streamed
+            return None, f"{exc.run.message}; {stream_to} holds the samples written so far (complete = 0)", INTERRUPTED
+        return exc.partial, exc.run.message, INTERRUPTED
 
 
 def _print_run(summary: dict, name: str, out: Path, figures: bool) -> None:
-    ok = summary.get("ok", False)
-    title = f"{name} — summary" if ok else f"{name} — RUN FAILED, metrics of its valid part only"
+    from .solve.integrate import STATUS_INTERRUPTED
+
+    stopped = "RUN INTERRUPTED" if summary.get("solver_status") == STATUS_INTERRUPTED else "RUN FAILED"
+    title = f"{name} — summary" if summary.get("ok") else f"{name} — {stopped}, metrics of its valid part only"
     print_summary(summary, title)
     console.print(f"results in [bold]{out}[/] (results.nc, summary.json{', figures' if figures else ''})")
     _print_verdict(summary["assessment"])

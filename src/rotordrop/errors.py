@@ -3,7 +3,8 @@
 `InputError` is a user mistake (bad field, unit, geometry): the CLI prints its message and exits
 with status 2. `OutputError` (an InputError) is an output that cannot be written (unwritable,
 locked or full target), reported the same way. `SolverError` is a failed integration; it carries
-the results computed so far (the CLI writes them and exits with status 1).
+the results computed so far (the CLI writes them and exits with status 1). `Interrupted` (a
+KeyboardInterrupt) is Ctrl-C during an integration; it carries the same (exit status 130).
 """
 
 
@@ -27,6 +28,19 @@ class SolverError(RotordropError, RuntimeError):
     def __init__(self, message: str, partial=None):
         self.partial = partial
         super().__init__(message)
+
+
+class Interrupted(KeyboardInterrupt):  # not an Exception: `except Exception` must not catch it
+    """Ctrl-C during a compiled integration. `run`: the Integration of the samples emitted up to
+    it (solver status 5); `partial`: the Result made of them, where `simulate` makes one (not for
+    a streamed run, whose file is left as a kill leaves it). A caller that wants them catches
+    this; any other sees the KeyboardInterrupt it always did (a study stops, and resumes the
+    case later)."""
+
+    def __init__(self, run):
+        super().__init__("interrupted (Ctrl-C)")
+        self.run = run
+        self.partial = None
 
 
 class OutputError(InputError):

@@ -20,7 +20,7 @@ from .assess import thermal, verdict
 from .assess.thermal import HeatNetwork
 from .display import overrides_text, summary_html, title, verdict_text
 from .display import warnings as display_warnings
-from .errors import InputError, OutputError, SolverError
+from .errors import InputError, Interrupted, OutputError, SolverError
 from .fsutil import (
     atomic_write_bytes,
     atomic_write_text,
@@ -269,16 +269,21 @@ def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None
 
     Raises InputError for bad input, OutputError (before the integration where it can be
     known) for a stream target that cannot be written, SolverError (with `.partial`) if the
-    integration fails."""
+    integration fails; on Ctrl-C, Interrupted (a KeyboardInterrupt) with `.partial`, the Result
+    up to it (a streamed run: its file as the interrupt left it, complete = 0)."""
     from .analysis.status import summarize_run
 
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario, overrides)
     model = build_model(scenario)
     bar = _progress_bar(scenario.drop.duration) if progress else contextlib.nullcontext(None)
+    interrupted = None
     if stream_to is None:
         with bar as cb:
-            run = integrate(model, progress=cb)
+            try:
+                run = integrate(model, progress=cb)
+            except Interrupted as exc:  # the samples so far are a result, as a failed run's are
+                run, interrupted = exc.run, exc
         ds = build_dataset(model, run)
         ds = ds.assign(verdict.derive(ds, scenario))
     else:
@@ -287,6 +292,9 @@ def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None
     summary = summarize_run(ds)
     summary["assessment"] = _assessment(ds, scenario, summary)
     result = Result(ds, summary, model, streamed_to=None if stream_to is None else Path(stream_to))
+    if interrupted is not None:
+        interrupted.partial = result
+        raise interrupted
     if not run.success:
         raise SolverError(f"{scenario.name}: {run.message}; the results up to that time are kept", partial=result)
     return result

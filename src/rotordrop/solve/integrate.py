@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import Interrupted
 from . import layout as L
 from .dopri import dopri_chunk
 from .kernel import EMPTY, evaluate, rhs
@@ -23,6 +24,7 @@ from .rosw import rosw_chunk
 from .stepping import STATUS_MAX_STEPS, STATUS_NONFINITE, STATUS_OK, STATUS_STEP_COLLAPSE
 
 STATUS_NO_PROGRESS = 4  # set here, between compiled calls (the watchdog)
+STATUS_INTERRUPTED = 5  # Ctrl-C between compiled calls (Interrupted)
 
 MESSAGES = {
     STATUS_OK: "the integration reached the end",
@@ -30,6 +32,7 @@ MESSAGES = {
     STATUS_NONFINITE: "the state became non-finite",
     STATUS_MAX_STEPS: "too many steps",
     STATUS_NO_PROGRESS: "cannot finish within solver.max_steps",
+    STATUS_INTERRUPTED: "interrupted (Ctrl-C)",
 }
 
 # The watchdog: a compiled call takes at most WATCH_STEPS steps (well under a second). After
@@ -112,7 +115,11 @@ def integrate(model: Model, progress=None, duration: float | None = None, sink=N
         _load_compiled(model, COMPILED[sol.method])
     start = time.perf_counter()  # after the JIT: wall_time is the integration's alone
     if sol.method in COMPILED:
-        res = _integrate_compiled(model, t_out, progress, sol.method, sink)
+        try:
+            res = _integrate_compiled(model, t_out, progress, sol.method, sink)
+        except Interrupted as exc:
+            exc.run.wall_time = time.perf_counter() - start
+            raise
     else:
         res = _integrate_scipy(model, np.asarray(t_out), sol.method)
         if sink is not None:
@@ -299,12 +306,16 @@ def _integrate_compiled(
     model: Model, t_out: OutputTimes, progress, method: str, sink=None
 ) -> Integration:
     run = _Run(model, t_out, method, sink)
-    if model.scenario.solver.averaging.enabled:
-        from .averaging import integrate_averaged
+    try:
+        if model.scenario.solver.averaging.enabled:
+            from .averaging import integrate_averaged
 
-        integrate_averaged(run, progress)
-    else:
-        run.resolve(run.t_end, progress)
+            integrate_averaged(run, progress)
+        else:
+            run.resolve(run.t_end, progress)
+    except KeyboardInterrupt:  # the emitted samples stand; a chunk under way is dropped
+        run.status, run.why = STATUS_INTERRUPTED, ""
+        raise Interrupted(run.result(method)) from None
     return run.result(method)
 
 

@@ -155,6 +155,21 @@ def test_sweep_without_out_writes_runs_study_name(tmp_path, monkeypatch):
     assert [r["status"] for r in recs.values()] == ["ok"]
 
 
+def test_ctrl_c_in_a_sweep_says_what_is_kept_and_how_to_go_on(tmp_path, monkeypatch):
+    """Ctrl-C stops the study (finished cases are on disk already): one line, exit 130."""
+    import rotordrop.studies
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(rotordrop.studies, "run_study", interrupted)
+    study, out = _study(tmp_path), tmp_path / "out"
+    res = CliRunner().invoke(app, ["sweep", str(study), "--out", str(out)], env={"COLUMNS": "300"})
+    assert res.exit_code == 130 and "Traceback" not in res.output
+    assert f"interrupted: the finished cases are kept in {out}; `rotordrop sweep {study} --out {out} " \
+           "--resume` runs the rest" in res.output
+
+
 def test_a_failed_kept_case_keeps_its_partial_results(tmp_path):
     with pytest.raises(SolverError):
         run_case("Pang2023-centric", {"solver.max_steps": 100}, str(tmp_path / "case"))

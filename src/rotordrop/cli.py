@@ -182,8 +182,19 @@ def run(
         raise typer.Exit(3)
 
 
-#: exit status of a run stopped by Ctrl-C (128 + SIGINT, as a shell reports it)
+#: exit status of a command stopped by Ctrl-C (128 + SIGINT, as a shell reports it)
 INTERRUPTED = 130
+
+
+@contextmanager
+def _resumable(hint: str):
+    """Ctrl-C in a study, an ensemble or the paper: one line on what is kept and how to go on,
+    exit status INTERRUPTED (the finished cases are already on disk)."""
+    try:
+        yield
+    except KeyboardInterrupt:
+        err_console.print(f"[bold red]interrupted:[/] {hint}", highlight=False, soft_wrap=True)
+        raise typer.Exit(INTERRUPTED) from None
 
 
 def _simulate_kept(sc, out: Path, progress: bool):
@@ -365,12 +376,17 @@ def sweep(
 ):
     """Run a parameter study (grid, zip or random) and store its metrics case by case."""
     from .inputfiles import check_output_dir
-    from .studies import run_study
+    from .studies import load_study, run_study
+    from .studies.run import default_out_dir
 
     if out is not None:
         check_output_dir(out, "--out")
-    path = run_study(study, out, executor=executor, scheduler=scheduler, resume=resume,
-                     workers=workers)  # out None: runs/<study name>
+    spec = load_study(study)
+    target = out or default_out_dir(spec)
+    with _resumable(f"the finished cases are kept in {target}; `rotordrop sweep {study} --out {target} "
+                    "--resume` runs the rest"):
+        path = run_study(spec, target, executor=executor, scheduler=scheduler, resume=resume,
+                         workers=workers)
     wide_console().print(_case_table(Path(path)))
     console.print(f"study written to [bold]{path}[/] (cases.jsonl, study.nc; `rotordrop report {path}`)")
 
@@ -423,8 +439,9 @@ def assess(
 
     if out is not None:
         check_output_dir(out, "--out")
-    path, report = run_ensemble(scenario, _overrides(set_), out, samples=samples, executor=executor,
-                                workers=workers, scheduler=scheduler, progress=progress)
+    with _resumable("the finished drops are kept; the same command again reuses them"):
+        path, report = run_ensemble(scenario, _overrides(set_), out, samples=samples, executor=executor,
+                                    workers=workers, scheduler=scheduler, progress=progress)
     wide_console().print(spread_table(report))
     console.print(verdict_text(report), highlight=False, soft_wrap=True)
     console.print(f"ensemble written to [bold]{path}[/] (ensemble.json, ensemble_cases.csv, ensemble_margins.png)")
@@ -512,7 +529,9 @@ def paper(
     from .studies import run_paper
 
     check_output_dir(out, "--out")
-    path = Path(run_paper(out, executor=executor, resume=resume, quick=quick))
+    with _resumable(f"the finished cases are kept in {out}; `rotordrop paper --out {out} --resume"
+                    f"{' --quick' if quick else ''}` runs the rest"):
+        path = Path(run_paper(out, executor=executor, resume=resume, quick=quick))
     console.print(_comparison_table(path))
     console.print(f"paper study written to [bold]{path}[/]: every number and trend in "
                   f"{path / 'comparison.md'}, the figures in {path / 'figures'}")

@@ -22,6 +22,24 @@ def test_presets_listed_with_citation_and_assumptions():
     assert load_scenario("Pang2023-centric").eccentric.angle == 0.0
 
 
+def test_an_assumption_about_a_value_that_is_changed_is_retracted(tmp_path):
+    """A derived file or an override that sets a value drops the base's note justifying it (the
+    note describes the base's value): the coast-down sets its solver and housings, whose
+    Pang2023 notes say "rosw at atol 1e-10" and "fixed outer rings"."""
+    coast = load_scenario("Pang2023-coastdown").assumptions
+    assert "solver" not in coast and "housing" not in coast and "upper.housing" in coast
+    assert "rotor.polar_inertia" in coast and "friction" in coast
+    notes = load_scenario("Pang2023", {"rotor.polar_inertia": 0.2,
+                                       "lower.friction.radial.mu_dynamic": 0.2}).assumptions
+    assert "rotor.polar_inertia" not in notes and "friction" not in notes
+    assert "rotor.transverse_inertia" in notes and "amb" in notes
+    mine = tmp_path / "mine.toml"
+    mine.write_text('base = "Pang2023"\n[amb]\nstiffness = 2e6\n[assumptions]\namb = "ours"\n')
+    assert load_scenario(str(mine)).assumptions["amb"] == "ours"
+    mine.write_text('base = "Pang2023"\n[amb]\nstiffness = 2e6\n')
+    assert "amb" not in load_scenario(str(mine)).assumptions
+
+
 REFERENCE = {"solver.method": "dopri5", "solver.atol": 1e-9}
 # The shipped solver against the reference on both presets: tests/test_validation_set.py (the
 # presets are the first two scenarios of the validation set, with the chaotic metrics found and

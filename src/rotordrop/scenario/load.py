@@ -84,8 +84,35 @@ def _resolve_base(data: dict, folder: Path | None, chain: tuple) -> dict:
     if not isinstance(base, str) or not base.strip():
         raise InputError(field, base, "a preset name or a scenario file path")
     merged = _read_source(base, field, folder, chain)
+    _retract(merged, _set_paths(data))
     _deep_update(merged, data)
     return merged
+
+
+def _set_paths(data: dict, prefix: str = "") -> list[str]:
+    """The dotted paths of the fields a scenario table sets (its notes left out)."""
+    out = []
+    for key, value in data.items():
+        if prefix or key not in ("assumptions", "base"):
+            path = f"{prefix}{key}"
+            out += _set_paths(value, f"{path}.") if isinstance(value, dict) else [path]
+    return out
+
+
+def _about(path: str, key: str) -> bool:
+    """Whether setting `path` changes what the assumption `key` is about: the key's field or one
+    under it; a key without a bearing (`housing`, `friction`) is about both bearings'."""
+    bare = path.partition(".")[2] if path.startswith(("upper.", "lower.")) else None
+    return any(p is not None and (p == key or p.startswith(f"{key}.")) for p in (path, bare))
+
+
+def _retract(data: dict, paths: list[str]) -> None:
+    """Drop the inherited assumptions about the values a derived file or an override sets: they
+    justify the base's value, not this scenario's (docs/inputs.md, "Files, paths, addresses")."""
+    notes = data.get("assumptions")
+    if isinstance(notes, dict):
+        for key in [k for k in notes if any(_about(p, k) for p in paths)]:
+            del notes[key]
 
 
 def _deep_update(target: dict, update: dict) -> None:
@@ -237,6 +264,7 @@ def load_scenario(source="Pang2023", overrides: Mapping[str, Any] | None = None)
     data = _read_source(source)
     for path, value in (overrides or {}).items():
         _set_path(data, path, value)
+    _retract(data, list(overrides or {}))
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as exc:

@@ -149,6 +149,9 @@ def test_ctrl_c_keeps_the_results_so_far(tmp_path, monkeypatch):
     assert "partial results written to" in res.output and "Traceback" not in res.output
     saved = json.loads((tmp_path / "summary.json").read_text())
     assert saved["ok"] is False and saved["solver_status"] == 5
+    from rotordrop.report.html import write_report
+
+    assert "RUN INTERRUPTED: interrupted (Ctrl-C)" in write_report(tmp_path).read_text(encoding="utf-8")
 
 
 def test_ctrl_c_still_stops_whoever_does_not_want_the_results(monkeypatch):

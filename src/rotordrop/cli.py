@@ -216,10 +216,9 @@ def _simulate_kept(sc, out: Path, progress: bool):
 
 
 def _print_run(summary: dict, name: str, out: Path, figures: bool) -> None:
-    from .solve.integrate import STATUS_INTERRUPTED
+    from .display import stopped_label
 
-    stopped = "RUN INTERRUPTED" if summary.get("solver_status") == STATUS_INTERRUPTED else "RUN FAILED"
-    title = f"{name} — summary" if summary.get("ok") else f"{name} — {stopped}, metrics of its valid part only"
+    title = f"{name} — summary" if summary.get("ok") else f"{name} — {stopped_label(summary)}, metrics of its valid part only"
     print_summary(summary, title)
     console.print(f"results in [bold]{out}[/] (results.nc, summary.json{', figures' if figures else ''})")
     _print_verdict(summary["assessment"])

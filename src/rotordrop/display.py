@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from html import escape
 
 from .analysis.metrics import BEARINGS, ENERGY_TARGET, METRICS, PENETRATION_SUSPECT_FRACTION
+from .errors import Interrupted
 from .units_display import display_unit, format_number, format_quantity
 
 __all__ = [
@@ -128,6 +129,11 @@ def warnings(summary: dict) -> list[str]:
             "metrics over the run's end are omitted (metrics_omitted in summary.json)"
         )
     return out + number_warnings(summary)
+
+
+def stopped_label(summary: dict) -> str:
+    """How a run that is not ok ended, in capitals: RUN INTERRUPTED (Ctrl-C) or RUN FAILED."""
+    return "RUN INTERRUPTED" if summary.get("solver_status") == Interrupted.STATUS else "RUN FAILED"
 
 
 def number_warnings(summary: dict) -> list[str]:

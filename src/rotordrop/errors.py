@@ -37,6 +37,8 @@ class Interrupted(KeyboardInterrupt):  # not an Exception: `except Exception` mu
     this; any other sees the KeyboardInterrupt it always did (a study stops, and resumes the
     case later)."""
 
+    STATUS = 5  # its solver_status
+
     def __init__(self, run):
         super().__init__("interrupted (Ctrl-C)")
         self.run = run

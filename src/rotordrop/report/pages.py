@@ -13,7 +13,7 @@ import xarray as xr
 
 from rotordrop.analysis import metrics as analysis_metrics
 from rotordrop.assess.verdict import verdict_line
-from rotordrop.display import number_warnings, title
+from rotordrop.display import number_warnings, stopped_label, title
 from rotordrop.units_display import (
     canonical_key,
     display_unit,
@@ -150,7 +150,7 @@ def _status_alerts(summary, status) -> list[str]:
     if summary["ok"]:
         return []
     return [
-        f"RUN FAILED: {summary.get('solver_message')} (solver status "
+        f"{stopped_label(summary)}: {summary.get('solver_message')} (solver status "
         f"{summary.get('solver_status')}). The metrics cover only its valid part, t ≤ "
         f"{format_quantity(summary.get('metrics_valid_until_s'), 's')}; metrics over the run's "
         "end are omitted."

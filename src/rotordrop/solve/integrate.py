@@ -24,7 +24,7 @@ from .rosw import rosw_chunk
 from .stepping import STATUS_MAX_STEPS, STATUS_NONFINITE, STATUS_OK, STATUS_STEP_COLLAPSE
 
 STATUS_NO_PROGRESS = 4  # set here, between compiled calls (the watchdog)
-STATUS_INTERRUPTED = 5  # Ctrl-C between compiled calls (Interrupted)
+STATUS_INTERRUPTED = Interrupted.STATUS  # Ctrl-C between compiled calls
 
 MESSAGES = {
     STATUS_OK: "the integration reached the end",

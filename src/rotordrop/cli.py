@@ -265,8 +265,7 @@ def fields(prefix: str = typer.Argument("", help="only the paths that start with
     unit, range)."""
     from rich.padding import Padding
 
-    from .scenario import Scenario
-    from .scenario.fields import leaf_fields, suggest_prefix
+    from .scenario.fields import default_text, leaf_fields, suggest_prefix
 
     listed = {path: spec for path, spec in leaf_fields().items() if path.startswith(prefix)}
     if not listed:
@@ -275,10 +274,8 @@ def fields(prefix: str = typer.Argument("", help="only the paths that start with
         raise InputError("prefix", prefix, "no scenario field starts with it"
                          + (f"; did you mean {hint!r}?" if hint else f"; the fields start with {groups}"))
     console.print("[dim]path = default, then what it means and what it takes (in SI)[/]", highlight=False)
-    defaults = Scenario()
     for path, spec in listed.items():  # a list, not a table: a path is never cut, at any width
-        value = functools.reduce(getattr, path.split("."), defaults)
-        console.print(f"[bold]{path}[/] = {escape(str(value))}", highlight=False, soft_wrap=True)
+        console.print(f"[bold]{path}[/] = {escape(default_text(path))}", highlight=False, soft_wrap=True)
         for line in (spec.description, f"takes {spec.allowed_text()}"):
             console.print(Padding(escape(line), (0, 0, 0, 4), expand=False), highlight=False)
 

@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import math
 import types
 import typing
 from dataclasses import dataclass
-from functools import lru_cache
 
 import annotated_types as at
 from pydantic import BaseModel
@@ -21,7 +21,7 @@ from pydantic.fields import FieldInfo
 
 from .schema import Plausible, Quantity, Scenario
 
-__all__ = ["FieldSpec", "field_spec", "leaf_fields", "markdown_reference", "suggest", "suggest_prefix"]
+__all__ = ["FieldSpec", "default_text", "field_spec", "leaf_fields", "markdown_reference", "suggest", "suggest_prefix"]
 
 # units shown beside SI in range messages
 _ALSO = {"rad": ("deg", 180.0 / math.pi), "rad/s": ("rpm", 30.0 / math.pi)}
@@ -142,7 +142,7 @@ def _walk(model: type[BaseModel], prefix: str, out: dict) -> None:
             out[path] = _spec(path, info)
 
 
-@lru_cache(maxsize=1)
+@functools.lru_cache(maxsize=1)
 def leaf_fields() -> dict[str, FieldSpec]:
     """Every leaf field of the Scenario, by dotted path, in schema order."""
     out: dict[str, FieldSpec] = {}
@@ -177,29 +177,33 @@ def _cell(text) -> str:
     return str(text).replace("|", "\\|")
 
 
+@functools.lru_cache(maxsize=1)
+def _defaults() -> Scenario:
+    return Scenario()
+
+
+def default_text(path: str) -> str:
+    """A leaf field's schema default as a scenario file writes it: `"71913C"`, `true`, `45.0`,
+    `none` (unset: the field's description says what is used then)."""
+    value = functools.reduce(getattr, path.split("."), _defaults())
+    if value is None or isinstance(value, bool):
+        return str(value).lower()
+    return f'"{value}"' if isinstance(value, str) else str(value)
+
+
 def markdown_reference() -> str:
     """The table of every field for docs/fields.md: path, default, what it takes, what it means.
     The two bearings share their fields (one row `{upper,lower}.…`, both defaults where they
     differ). docs/fields.md holds it (tested): paste this function's text there after a change."""
-    from functools import reduce
-
-    defaults = Scenario()
-
-    def default(path):
-        value = reduce(getattr, path.split("."), defaults)
-        if isinstance(value, bool):
-            return str(value).lower()
-        return "—" if value is None else f'`"{value}"`' if isinstance(value, str) else value
-
     rows = ["| field | default | takes | meaning |", "|---|---|---|---|"]
     for path, spec in leaf_fields().items():
         if path.startswith("lower."):
             continue  # with its upper twin
-        shown, value = path, default(path)
+        shown, value = path, f"`{default_text(path)}`"
         if path.startswith("upper."):
-            twin = "lower." + path.removeprefix("upper.")
-            shown = "{upper,lower}." + path.removeprefix("upper.")
-            if default(twin) != value:
-                value = f"{value} / {default(twin)}"
+            bare = path.removeprefix("upper.")
+            shown = "{upper,lower}." + bare
+            if default_text(f"lower.{bare}") != default_text(path):
+                value += f" / `{default_text(f'lower.{bare}')}`"
         rows.append(f"| `{shown}` | {_cell(value)} | {_cell(spec.allowed_text())} | {_cell(spec.description)} |")
     return "\n".join(rows) + "\n"

@@ -61,6 +61,22 @@ def test_a_text_field_on_the_command_line_takes_a_name_that_reads_as_a_number():
     assert res.exit_code == 0 and 'name = "2024"' in res.output and 'bearing = "61809"' in res.output
 
 
+def test_a_study_file_given_to_run_and_a_scenario_given_to_sweep_say_which_command(tmp_path):
+    study = tmp_path / "st.toml"
+    study.write_text('[study]\nname = "st"\nbase = "Pang2023"\n[[axis]]\npath = "rotor.mass"\nvalues = [40]\n')
+    scenario = tmp_path / "mine.toml"
+    scenario.write_text('base = "Pang2023"\n[rotor]\nmass = 60\n')
+    res = runner.invoke(app, ["run", str(study), "--no-figures", "--out", str(tmp_path / "r")],
+                        env={"COLUMNS": "300"})
+    assert res.exit_code == 2
+    assert f"a study file, not a scenario (it has a [study] table): `rotordrop sweep {study}` runs it" in res.output
+    res = runner.invoke(app, ["sweep", str(scenario), "--out", str(tmp_path / "s")], env={"COLUMNS": "300"})
+    assert res.exit_code == 2 and "mine.toml: study = 'missing': a study file starts with a [study] table" in res.output
+    assert "which `rotordrop run` runs" in res.output
+    res = runner.invoke(app, ["report", str(tmp_path / "nowhere")], env={"COLUMNS": "300"})
+    assert res.exit_code == 2 and "no such directory; expected a run directory" in res.output
+
+
 def test_unknown_preset_and_bearing():
     with pytest.raises(InputError, match="Pang2023"):
         load_scenario("NoSuchPreset")

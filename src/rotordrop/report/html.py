@@ -104,7 +104,8 @@ def write_report(directory: str | Path) -> Path:
         raise InputError(
             "directory",
             str(directory),
-            "expected a run directory (summary.json or results.nc) or a study directory "
+            ("" if directory.is_dir() else "no such directory; ")
+            + "expected a run directory (summary.json or results.nc) or a study directory "
             "(study.nc or comparison.md)",
         )
     page = render_page(template, directory, context)

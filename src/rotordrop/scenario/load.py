@@ -71,6 +71,9 @@ def _read_source(source, field: str = "scenario", folder: Path | None = None, ch
     if not data:
         raise InputError(field, name, "the file sets nothing (it would run the schema defaults unnoticed); "
                          'start it with base = "Pang2023" or set the fields that differ')
+    if "study" in data:
+        raise InputError(field, name, f"a study file, not a scenario (it has a [study] table): "
+                         f"`rotordrop sweep {name}` runs it")
     here = None if ident.startswith("preset ") else Path(ident).parent
     return _resolve_base(data, here, (*chain, ident))
 

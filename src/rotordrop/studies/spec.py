@@ -295,6 +295,10 @@ def _pydantic_to_input_error(exc: ValidationError, where: str) -> InputError:
 def study_from_dict(data: dict, *, source_text: str = "", source_path: Path | None = None,
                     where: str = "study") -> Study:
     """Validate a parsed study file and expand it into cases."""
+    if isinstance(data, dict) and "study" not in data:
+        raise InputError(f"{where}: study", "missing", "a study file starts with a [study] table (name, base, "
+                         "mode) and its [[axis]] tables (docs/studies.md); a file without one is a scenario, "
+                         "which `rotordrop run` runs")
     try:
         spec = StudyFile.model_validate(data)
     except ValidationError as exc:

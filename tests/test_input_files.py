@@ -79,8 +79,18 @@ def test_directory_and_bad_toml_and_bad_base(tmp_path):
     with pytest.raises(InputError, match="not a directory"):
         load_scenario(tmp_path)
     (tmp_path / "x.toml").write_text("rotor = = 3\n")
-    with pytest.raises(InputError, match="valid TOML"):
+    with pytest.raises(InputError, match=r"not valid TOML: .*\(at line 1, column 9\); in `rotor = = 3`$"):
         load_scenario(tmp_path / "x.toml")
+    (tmp_path / "u.toml").write_text('base = "Pang2023"\n[rotor]\nmass = 60 kg\n')
+    with pytest.raises(InputError, match='in `mass = 60 kg`: a value with a unit is a quoted string'):
+        load_scenario(tmp_path / "u.toml")
+    (tmp_path / "v.toml").write_text('[study]\nname = "v"\nbase = "Pang2023"\n[[axis]]\npath = "rotor.mass"\n'
+                                     'values = ["40 kg", 50 kg]\n')
+    with pytest.raises(InputError, match=r'in `values = \["40 kg", 50 kg\]`: a value with a unit is a quoted'):
+        load_study(tmp_path / "v.toml")
+    (tmp_path / "w.toml").write_text('base = "Pang2023"\n[rotor]\nmass = 60\nmass = 4\n')
+    with pytest.raises(InputError, match=r"in `mass = 4`$"):  # no unit hint where none is wanted
+        load_scenario(tmp_path / "w.toml")
     (tmp_path / "y.toml").write_text("base = 5\n")
     with pytest.raises(InputError, match="a preset name or a scenario file path"):
         load_scenario(tmp_path / "y.toml")

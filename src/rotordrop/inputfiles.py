@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import tempfile
 import tomllib
 from pathlib import Path
@@ -26,12 +27,23 @@ def read_text(path: Path, field: str) -> str:
                          f"{exc.start} is not UTF-8 (a binary file, or text saved in another encoding?)") from None
 
 
+#: a line such as `mass = 60 kg` or `values = [40 kg]`: a number and a unit, unquoted
+_UNQUOTED_UNIT = re.compile(r"[=\[,]\s*[-+]?[\d.][\w.+-]*\s+[A-Za-z°µ]")
+
+
 def parse_toml(text: str, name: str, field: str) -> dict:
-    """The TOML document `text` (from `name`) as a dict; InputError on a syntax error."""
+    """The TOML document `text` (from `name`) as a dict; InputError on a syntax error, quoting
+    the line (and, for `mass = 60 kg`, that a value with a unit is a quoted string)."""
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise InputError(field, name, f"valid TOML ({exc})") from None
+        where = re.search(r"at line (\d+)", str(exc))
+        lines = text.splitlines()
+        line = lines[int(where.group(1)) - 1].strip() if where and int(where.group(1)) <= len(lines) else ""
+        hint = f"; in `{line}`" if line else ""
+        if _UNQUOTED_UNIT.search(line):
+            hint += ': a value with a unit is a quoted string ("60 kg")'
+        raise InputError(field, name, f"not valid TOML: {exc}{hint}") from None
 
 
 def read_toml(path, field: str) -> tuple[str, dict]:

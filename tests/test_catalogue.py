@@ -72,10 +72,131 @@ def test_ring_mass_and_inertia():
     g = b.gamma
     assert b.ball_train_inertia_factor == pytest.approx((1 - g) ** 2 / 4 + (1 - g * g) ** 2 / 10)
     assert b.ball_train_inertia == pytest.approx(
-        b.ball_train_inertia_factor * 26 * 7850 * math.pi / 6 * 7.144e-3**3 * (0.0775 / 2) ** 2)
+        b.ball_train_inertia_factor * 26 * 7850 * math.pi / 6 * 7.144e-3**3 * (0.0775 / 2) ** 2
+    )
 
 
 def test_frozen():
     b = get_bearing("71913C")
     with pytest.raises(dataclasses.FrozenInstanceError):
         b.Z = 3
+
+
+# --- a scenario's own bearings ([catalogue], docs/bearings.md §3.1) ------------------------
+
+OWN = """
+base = "Pang2023"
+[upper]
+bearing = "7013C-mine"
+[catalogue."7013C-mine"]
+base = "71913C"
+description = { value = "our 7013C", source = "drawing 4711" }
+D = { value = 100.0, unit = "mm", source = "drawing 4711" }
+d_m = { value = 82.5, unit = "mm", source = "drawing 4711" }
+D_w = { value = 11.112, unit = "mm", source = "drawing 4711" }
+Z = { value = 20, source = "drawing 4711" }
+"""
+
+
+def _own(tmp_path, text=OWN, extra=""):
+    path = tmp_path / "own.toml"
+    path.write_text(text + extra, encoding="utf-8")
+    return path
+
+
+def test_a_scenario_brings_its_own_bearing_from_a_built_in_one(tmp_path):
+    from rotordrop.scenario import load_scenario
+    from rotordrop.solve.model import build_model
+
+    sc = load_scenario(_own(tmp_path))
+    data, builtin = sc.upper.data, get_bearing("71913C")
+    assert (data.name, data.Z, data.D, data.D_w) == (
+        "7013C-mine",
+        20,
+        pytest.approx(0.1),
+        pytest.approx(11.112e-3),
+    )
+    assert (
+        data.sources["Z"] == "drawing 4711" and data.sources["C_r"] == builtin.sources["C_r"]
+    )  # inherited
+    assert (data.d, data.alpha0, data.preload) == (builtin.d, builtin.alpha0, builtin.preload)
+    assert data.K_n != builtin.K_n  # its own Hertz constants, from its own balls and pitch
+    assert build_model(sc).bearings[0].balls == 2 * 20  # the face-to-face pair of it
+    assert sc.lower.data == get_bearing("61809")
+
+
+@pytest.mark.parametrize(
+    ("extra", "field", "message"),
+    [
+        (
+            '\n[catalogue.bad]\nbase = "71913C"\nZ = { value = 20 }\n',
+            "catalogue.bad.Z",
+            "needs its source",
+        ),
+        (
+            '\n[catalogue.bad]\nbase = "71913C"\nZ = { value = 2.5, source = "x" }\n',
+            "catalogue.bad.Z",
+            "a whole number",
+        ),
+        (
+            '\n[catalogue.bad]\nbase = "71913C"\nD_w = { value = 20, unit = "mm", source = "x" }\n',
+            "catalogue.bad.D_w",
+            "a ball diameter > 0 that fits between the rings",
+        ),
+        (
+            '\n[catalogue.bad]\nbase = "71913C"\nD = { value = 70, unit = "mm", source = "x" }\n',
+            "catalogue.bad.d_m",
+            "a pitch diameter between d and D",
+        ),  # an inherited value that no longer fits
+        (
+            '\n[catalogue.bad]\nbase = "71913C"\nD = { value = 9, unit = "in", source = "x" }\n',
+            "catalogue.bad.D",
+            "unit one of",
+        ),
+        (
+            '\n[catalogue.bad]\nbase = "71913C"\nwidth = { value = 9, source = "x" }\n',
+            "catalogue.bad.width",
+            "not a catalogue field",
+        ),
+        ('\n[catalogue.bad]\nbase = "7999X"\n', "catalogue.bad.base", "no entry '7999X'"),
+        (
+            '\n[catalogue.bad]\nZ = { value = 20, source = "x" }\n',
+            "catalogue.bad.description",
+            "missing",
+        ),
+        (
+            '\n[catalogue."61809"]\nbase = "71913C"\n',
+            "catalogue.61809",
+            "the name of a built-in bearing",
+        ),
+    ],
+)
+def test_a_wrong_entry_names_its_field_and_what_it_takes(tmp_path, extra, field, message):
+    from rotordrop.scenario import load_scenario
+
+    with pytest.raises(InputError) as err:
+        load_scenario(_own(tmp_path, extra=extra))
+    assert err.value.field == field and message in err.value.allowed and "\n" not in str(err.value)
+
+
+def test_a_bearing_neither_catalogue_has_is_refused_naming_both(tmp_path):
+    from rotordrop.scenario import load_scenario
+
+    with pytest.raises(InputError) as err:
+        load_scenario(_own(tmp_path), {"lower.bearing": "6209"})
+    assert err.value.field == "lower.bearing" and "61809, 7013C-mine" in err.value.allowed
+    with pytest.raises(InputError, match=r"\[catalogue\] \(docs/bearings.md §3.1\)"):
+        load_scenario("Pang2023", {"upper.bearing": "6209"})
+
+
+def test_the_calculator_and_the_listing_take_the_scenario_s_bearings(tmp_path):
+    from typer.testing import CliRunner
+
+    from rotordrop.cli import app
+
+    own = str(_own(tmp_path))
+    res = CliRunner().invoke(app, ["bearing", "7013C-mine", "--axial", "441 N", "--scenario", own])
+    assert res.exit_code == 0 and "7013C-mine (single)" in res.output
+    res = CliRunner().invoke(app, ["bearings", "--scenario", own])
+    assert res.exit_code == 0 and "7013C-mine: our 7013C" in res.output and "71913C" in res.output
+    assert CliRunner().invoke(app, ["bearing", "7013C-mine"]).exit_code == 2  # not built in

@@ -297,17 +297,32 @@ def bearing(
     axial: str = typer.Option("0", "--axial", help="axial load pushing the inner ring down: N, or with a unit ('441 N', '2 kN')"),
     radial: str = typer.Option("0", "--radial", help="radial load: N, or with a unit ('1.2 kN')"),
     pair: bool = typer.Option(False, "--pair", help="a face-to-face pair instead of one bearing"),
+    scenario: str | None = typer.Option(None, "--scenario", help="also the bearings of this scenario's [catalogue]"),
 ):
     """The bearing calculator: ball loads, contact angles, Hertz pressure, stiffness."""
     from .bearings.calculator import calculate, format_table
+    from .bearings.catalogue import get_bearing
 
-    result = calculate(name, _load(axial, "--axial"), _load(radial, "--radial"),
-                       arrangement="pair" if pair else "single")
+    result = calculate(get_bearing(name, _own_bearings(scenario)), _load(axial, "--axial"),
+                       _load(radial, "--radial"), arrangement="pair" if pair else "single")
     console.print(format_table(result))
 
 
+def _own_bearings(scenario: str | None) -> dict:
+    """The bearings of a scenario's `[catalogue]` (none without one)."""
+    if scenario is None:
+        return {}
+    from .bearings.catalogue import scenario_catalogue
+    from .scenario import load_scenario
+
+    return scenario_catalogue(load_scenario(scenario).catalogue)
+
+
 @app.command()
-def bearings():
+@_user_errors
+def bearings(
+    scenario: str | None = typer.Option(None, "--scenario", help="also the bearings of this scenario's [catalogue]"),
+):
     """List the bearing catalogue: name, bore x outside x width, contact angle, balls, ratings."""
     import math
 
@@ -318,8 +333,9 @@ def bearings():
     for col in ("d x D x B [mm]", "angle [°]", "balls", "C_r [kN]", "C_0r [kN]"):
         table.add_column(escape(col), justify="right", no_wrap=True)
     notes = []
-    for name in list_bearings():
-        b = get_bearing(name)
+    own = _own_bearings(scenario)
+    for name in [*list_bearings(), *own]:
+        b = get_bearing(name, own)
         table.add_row(name, f"{b.d * 1e3:g} x {b.D * 1e3:g} x {b.B * 1e3:g}", f"{math.degrees(b.alpha0):g}",
                       str(b.Z), f"{b.C_r / 1e3:.3g}", f"{b.C_0r / 1e3:.3g}")
         notes.append(f"[bold]{name}[/]: {escape(b.description)}")

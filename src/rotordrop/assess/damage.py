@@ -30,7 +30,7 @@ import rainflow
 import xarray as xr
 
 from ..analysis import chunked
-from ..bearings.catalogue import BearingData, get_bearing
+from ..bearings.catalogue import BearingData
 from ..output_registry import data_array
 from .criteria import Check
 
@@ -325,7 +325,7 @@ def _read(block, b: int, balls: int):
 
 def _bearings(scenario):
     return [
-        (tb, get_bearing(tb.bearing), 2 if tb.arrangement == "pair" else 1)
+        (tb, tb.data, 2 if tb.arrangement == "pair" else 1)
         for tb in (scenario.upper, scenario.lower)
     ]
 

@@ -16,7 +16,6 @@ import xarray as xr
 
 from ..analysis import chunked
 from ..bearings.calculator import iso76_equivalent_load, iso76_factors
-from ..bearings.catalogue import get_bearing
 from ..output_registry import BY_NAME
 from .criteria import Check
 
@@ -31,7 +30,7 @@ def _ball_bearings(ds, scenario) -> list[tuple[int, str, object, str]]:
     for i, name in enumerate(ds["bearing"].values):
         tb = getattr(scenario, str(name))
         if tb.support == "balls":
-            out.append((i, str(name), get_bearing(tb.bearing), tb.arrangement))
+            out.append((i, str(name), tb.data, tb.arrangement))
     return out
 
 

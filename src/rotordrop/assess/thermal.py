@@ -21,7 +21,6 @@ import numpy as np
 import scipy.linalg
 import xarray as xr
 
-from ..bearings.catalogue import get_bearing
 from ..bearings.hertz import STEEL
 from . import criteria
 
@@ -202,7 +201,7 @@ def _tube_mass(outer: float, inner: float, length: float) -> float:
 def network(tb, th) -> Network:
     """The network of one touchdown bearing (a scenario's `upper` or `lower`) with the
     scenario's `[thermal]` block: every value and its source in docs/assessment.md §4."""
-    data = get_bearing(tb.bearing)
+    data = tb.data
     rows = 2 if tb.arrangement == "pair" else 1
     width = rows * data.B
     c_steel = th.specific_heat_steel

@@ -18,7 +18,6 @@ import math
 import numpy as np
 import xarray as xr
 
-from ..bearings.catalogue import get_bearing
 from ..output_registry import data_array
 from .criteria import Check
 
@@ -42,7 +41,7 @@ def worn_areas(tb) -> tuple[float, float]:
     """(pad annulus, bore surface) [m²] of a touchdown bearing: π (r_o² − r_i²) between the
     bore d/2 and the rib d1/2 (or `rib_diameter`), and π d l with l the contact length (default:
     the ring width, rows × B; docs/model.md §5.1)."""
-    data = get_bearing(tb.bearing)
+    data = tb.data
     rows = 2 if tb.arrangement == "pair" else 1
     r_i = data.d / 2
     r_o = (tb.rib_diameter or data.d1) / 2

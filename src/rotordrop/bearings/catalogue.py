@@ -1,7 +1,9 @@
 """The bearing catalogue: `data/catalogue.toml` loaded into frozen `BearingData` records.
 
 All attributes are SI (m, rad, N, kg, kg m²). Every value in the TOML carries its source;
-estimated values are flagged there and listed in `BearingData.estimates`.
+estimated values are flagged there and listed in `BearingData.estimates`. A scenario adds
+bearings of its own in the same format (`[catalogue."NAME"]`, `scenario_catalogue`;
+docs/bearings.md §3.1).
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from importlib import resources
 from types import MappingProxyType
 
 from ..errors import InputError
-from .hertz import STEEL, BallHertz, Material, ball_hertz, get_material
+from .hertz import MATERIALS, STEEL, BallHertz, Material, ball_hertz, get_material
 
 _UNITS = {None: 1.0, "": 1.0, "m": 1.0, "mm": 1e-3, "um": 1e-6, "deg": math.pi / 180.0,
           "rad": 1.0, "N": 1.0, "kN": 1e3}
@@ -141,6 +143,14 @@ class BearingData:
         return name in self.estimates
 
 
+class _EntryError(ValueError):
+    """A catalogue entry's field `key` (None: the entry) is missing or wrong."""
+
+    def __init__(self, key: str | None, message: str):
+        super().__init__(message)
+        self.key = key
+
+
 def _read_toml() -> dict:
     text = resources.files("rotordrop.bearings").joinpath("data/catalogue.toml").read_text("utf-8")
     return tomllib.loads(text)["bearings"]
@@ -149,7 +159,9 @@ def _read_toml() -> dict:
 def _resolve(raw: dict, name: str, seen: tuple = ()) -> dict:
     """Entry `name` with its `base` chain applied (fields of the entry win)."""
     if name in seen:
-        raise ValueError(f"catalogue: circular base chain {seen + (name,)}")
+        raise _EntryError("base", f"a circular base chain ({' -> '.join((*seen, name))})")
+    if not isinstance(raw.get(name), dict):
+        raise _EntryError("base" if seen else None, f"no entry {name!r}: known bearings: {', '.join(raw)}")
     entry = dict(raw[name])
     base = entry.pop("base", None)
     if base is None:
@@ -159,28 +171,67 @@ def _resolve(raw: dict, name: str, seen: tuple = ()) -> dict:
     return merged
 
 
+def _value(key: str, item):
+    """The SI value of one field's table { value, unit?, source, estimate?, note? }."""
+    if not isinstance(item, dict) or "value" not in item:
+        raise _EntryError(key, "a table { value = …, unit = …, source = \"…\" }")
+    if "source" not in item:
+        raise _EntryError(key, "needs its source (source = \"…\": where the value comes from)")
+    v = item["value"]
+    if key in _TEXT:
+        if not isinstance(v, str):
+            raise _EntryError(key, "a text value")
+        return v
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise _EntryError(key, "a number")
+    if key in _INT:
+        if v != int(v):
+            raise _EntryError(key, "a whole number")
+        return int(v)
+    if item.get("unit") not in _UNITS:
+        raise _EntryError(key, f"unit one of {', '.join(repr(u) for u in _UNITS if u is not None)}")
+    return float(v) * _UNITS[item.get("unit")]
+
+
+def _check_geometry(v: dict) -> None:
+    """The values a ball set needs to be a ball set: positive sizes in their order, a ball that
+    fits, conformities above one half, a contact angle below 90°."""
+    rules = (
+        ("type", v["type"] in TYPES, f"one of {', '.join(TYPES)}"),
+        ("ball_material", v["ball_material"].lower() in MATERIALS, f"one of {', '.join(MATERIALS)}"),
+        ("d", 0 < v["d"] < v["D"], "a bore > 0 and below D"),
+        ("B", v["B"] > 0, "> 0"),
+        ("d_m", v["d"] < v["d_m"] < v["D"], "a pitch diameter between d and D"),
+        ("D_w", 0 < v["D_w"] < (v["D"] - v["d"]) / 2, "a ball diameter > 0 that fits between the rings"),
+        ("d1", v["d"] < v["d1"] < v["D"], "a rib diameter between d and D"),
+        ("Z", v["Z"] >= 3, "at least 3 balls"),
+        ("alpha0", 0 <= v["alpha0"] < math.pi / 2, "a contact angle from 0 to below 90 deg"),
+        ("f_i", v["f_i"] > 0.5, "a groove conformity above 0.5"),
+        ("f_o", v["f_o"] > 0.5, "a groove conformity above 0.5"),
+        ("C_r", v["C_r"] > 0, "> 0"),
+        ("C_0r", v["C_0r"] > 0, "> 0"),
+        ("P_d", v["P_d"] >= 0, ">= 0"),
+        ("mu", v["mu"] >= 0, ">= 0"),
+        ("preload", v["preload"] >= 0, ">= 0"),
+    )
+    for key, ok, allowed in rules:
+        if not ok:
+            raise _EntryError(key, allowed)
+
+
 def _build(name: str, entry: dict) -> BearingData:
+    unknown = set(entry) - set(_FIELDS)
+    if unknown:
+        raise _EntryError(sorted(unknown)[0], f"not a catalogue field; the fields: {', '.join(_FIELDS)}")
     values, sources, estimates = {}, {}, {}
     for key in _FIELDS:
         if key not in entry:
-            raise ValueError(f"catalogue: bearing {name!r} lacks field {key!r}")
-        item = entry[key]
-        if "source" not in item:
-            raise ValueError(f"catalogue: {name}.{key} has no source")
-        sources[key] = item["source"]
-        if item.get("estimate", False):
-            estimates[key] = item.get("note", "estimate")
-        v = item["value"]
-        if key in _NUMERIC:
-            v = float(v) * _UNITS[item.get("unit")]
-        elif key in _INT:
-            v = int(v)
-        values[key] = v
-    unknown = set(entry) - set(_FIELDS)
-    if unknown:
-        raise ValueError(f"catalogue: bearing {name!r} has unknown fields {sorted(unknown)}")
-    if values["type"] not in TYPES:
-        raise ValueError(f"catalogue: {name}.type must be one of {TYPES}")
+            raise _EntryError(key, "missing (give it, or start the entry from one that has it: base = …)")
+        values[key] = _value(key, entry[key])
+        sources[key] = entry[key]["source"]
+        if entry[key].get("estimate", False):
+            estimates[key] = entry[key].get("note", "estimate")
+    _check_geometry(values)
     return BearingData(name=name, sources=MappingProxyType(sources),
                        estimates=MappingProxyType(estimates), **values)
 
@@ -191,15 +242,41 @@ def _catalogue() -> dict[str, BearingData]:
     return {name: _build(name, _resolve(raw, name)) for name in raw}
 
 
+def scenario_catalogue(entries: Mapping[str, dict]) -> dict[str, BearingData]:
+    """A scenario's own bearings: its `[catalogue."NAME"]` tables, each in the built-in
+    catalogue's format, `base` naming a built-in entry or another of these. InputError naming
+    `catalogue.NAME.FIELD` for a missing, unsourced or impossible value."""
+    raw = {**_read_toml(), **entries}
+    out = {}
+    for name, entry in entries.items():
+        where = f"catalogue.{name}"
+        if name in _catalogue():
+            raise InputError(where, name, "the name of a built-in bearing; give yours its own (base = "
+                             f"\"{name}\" starts from the built-in one)")
+        if not isinstance(entry, dict):
+            raise InputError(where, entry, "a table of the catalogue's fields (docs/bearings.md §3.1)")
+        resolved = {}
+        try:
+            resolved = _resolve(raw, name)
+            out[name] = _build(name, resolved)
+        except _EntryError as exc:
+            item = resolved.get(exc.key, entry.get(exc.key, "missing")) if exc.key else name
+            shown = item.get("value", item) if isinstance(item, dict) else item  # base's, if inherited
+            raise InputError(f"{where}.{exc.key}" if exc.key else where, shown, str(exc)) from None
+    return out
+
+
 def list_bearings() -> list[str]:
     """Names of the catalogue bearings."""
     return list(_catalogue())
 
 
-def get_bearing(name: str) -> BearingData:
-    """The catalogue bearing `name`; raises InputError("bearing", name, ...) if unknown."""
-    cat = _catalogue()
+def get_bearing(name: str, own: Mapping[str, BearingData] | None = None) -> BearingData:
+    """The bearing `name`: one of `own` (a scenario's, `scenario_catalogue`) or of the built-in
+    catalogue; raises InputError("bearing", name, ...) if neither has it."""
+    cat = {**_catalogue(), **(own or {})}
     try:
         return cat[name]
     except (KeyError, TypeError):
-        raise InputError("bearing", name, "known bearings: " + ", ".join(cat)) from None
+        raise InputError("bearing", name, "known bearings: " + ", ".join(cat)
+                         + ("" if own else "; a scenario adds its own in [catalogue] (docs/bearings.md §3.1)")) from None

@@ -29,7 +29,7 @@ _ALSO = {"rad": ("deg", 180.0 / math.pi), "rad/s": ("rpm", 30.0 / math.pi)}
 
 @dataclass(frozen=True)
 class FieldSpec:
-    """One leaf field. kind: number | count | bool | choice | text | vector | mapping."""
+    """One leaf field. kind: number | count | bool | choice | text | vector | mapping | tables."""
 
     path: str
     kind: str
@@ -70,7 +70,7 @@ class FieldSpec:
             text = " | ".join(map(str, self.choices))
         else:
             text = {"bool": "true | false", "text": "text", "vector": "3 numbers",
-                    "mapping": "table of text"}[self.kind]
+                    "mapping": "table of text", "tables": "tables by name"}[self.kind]
         return text + (" (optional)" if self.optional else "")
 
 
@@ -123,8 +123,9 @@ def _kind(path: str, info: FieldInfo) -> FieldSpec:
         return FieldSpec(path, "choice", choices=typing.get_args(tp), optional=optional)
     if origin is tuple:
         return FieldSpec(path, "vector", unit="", optional=optional)
-    if origin is dict:
-        return FieldSpec(path, "mapping", optional=optional)
+    if origin is dict:  # notes (text) or the scenario's own bearings (tables)
+        kind = "mapping" if typing.get_args(tp)[1] is str else "tables"
+        return FieldSpec(path, kind, optional=optional)
     kind = {bool: "bool", str: "text", int: "count", float: "number"}[tp]
     b = _bounds(meta)
     if path.endswith(("contact.axial.stiffness", "contact.radial.stiffness")):

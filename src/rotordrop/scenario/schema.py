@@ -358,17 +358,18 @@ class TouchdownBearing(_Model):
         50.0, description="damping per ball contact (N s/m)")
     lumped: Lumped = Lumped()
     housing: Housing = Housing()
+    # the bearing's record, set where the scenario's own catalogue is known (checks.py)
+    _data: object = PrivateAttr(default=None)
 
-    @field_validator("bearing")
-    @classmethod
-    def _in_catalogue(cls, name):
+    @property
+    def data(self):
+        """The bearing's catalogue record (BearingData): the scenario's own `[catalogue]` entry
+        of that name, or the built-in one (InputError if neither has it)."""
+        if self._data is not None and self._data.name == self.bearing:
+            return self._data
         from ..bearings.catalogue import get_bearing
 
-        try:
-            get_bearing(name)
-        except InputError as exc:
-            raise PydanticCustomError("bearing", exc.allowed) from None
-        return name
+        return get_bearing(self.bearing)
 
 
 def _upper_default() -> TouchdownBearing:
@@ -560,6 +561,9 @@ class Scenario(_Model):
     description: str = Field("", description="what the scenario is, in a sentence")
     citation: str = Field("", description="where its data come from")
     assumptions: dict[str, str] = Field(default_factory=dict, description="assumed values and why")
+    catalogue: dict[str, dict] = Field(
+        default_factory=dict, description="bearings of your own, a [catalogue.\"NAME\"] table each in the "
+        "built-in catalogue's format, which upper.bearing and lower.bearing may name (docs/bearings.md §3.1)")
     rotor: Rotor = Rotor()
     drop: Drop = Drop()
     eccentric: Eccentric = Eccentric()

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq, root
 
-from ..bearings.catalogue import BearingData, get_bearing
+from ..bearings.catalogue import BearingData
 from ..errors import InputError
 from ..physics.laws import CONTACT, FRICTION, impact_speed, palmgren_line_stiffness
 from ..physics.rotor import amb_force_at_drop, initial_rotor_state
@@ -72,7 +72,7 @@ def _friction_params(f: FrictionLaw):
 def _bearing_params(p, b: int, tb: TouchdownBearing, where: str, g: float) -> BearingGeometry:
     """Fill bearing b's parameter block (layout.B_*) from its scenario section."""
     o = L.pb(b)
-    data = get_bearing(tb.bearing)
+    data = tb.data
     rows = 2 if tb.arrangement == "pair" else 1
     width = rows * data.B
     if tb.axial_contact and not data.angular and tb.support == "balls":

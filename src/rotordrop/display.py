@@ -143,7 +143,9 @@ def number_warnings(summary: dict) -> list[str]:
     out = []
     for b in BEARINGS:
         if summary.get(f"penetration_suspect_{b}"):
-            depths = ((kind, summary.get(f"max_penetration_{kind}_{b}_m")) for kind in ("axial", "radial"))
+            depths = (
+                (kind, summary.get(f"max_penetration_{kind}_{b}_m")) for kind in ("axial", "radial")
+            )
             # the contacts that touched (negative: the closest approach of one that never did)
             shown = ", ".join(f"{kind} {_mm(d)}" for kind, d in depths if d is not None and d > 0)
             out.append(

@@ -442,7 +442,9 @@ def whirl_windows(t, x, y, spin, contact, slip, clearance, window) -> dict:
     return {
         "contact_share": np.where(span > 0, _ratio(contact_time, span), n_contact > 0),
         "revolutions": net / (2.0 * math.pi),
-        "ratio": np.where(np.abs(spin_time) >= MIN_SPIN * span, _ratio(net, spin_time, np.nan), np.nan),
+        "ratio": np.where(
+            np.abs(spin_time) >= MIN_SPIN * span, _ratio(net, spin_time, np.nan), np.nan
+        ),
         "coherence": _ratio(np.abs(net), travelled),
         "mean_slip": _ratio(slip_sum, n_contact, np.inf),
         "n_contact": n_contact,

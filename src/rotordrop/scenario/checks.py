@@ -45,21 +45,6 @@ def check_scenario(sc: Scenario) -> Scenario:
     return sc
 
 
-@_rule("upper.bearing", "lower.bearing", "catalogue")
-def _bearings_known(sc: Scenario) -> None:
-    """Each bearing is the scenario's own (`[catalogue]`) or a built-in one; its record is kept
-    on the bearing (`TouchdownBearing.data`) for the model and the verdict."""
-    from ..bearings.catalogue import get_bearing, scenario_catalogue
-
-    own = scenario_catalogue(sc.catalogue)
-    for which in ("upper", "lower"):
-        tb = getattr(sc, which)
-        try:
-            tb._data = get_bearing(tb.bearing, own)
-        except InputError as exc:
-            raise InputError(f"{which}.bearing", tb.bearing, exc.allowed) from None
-
-
 def _rpm(w: float) -> str:
     return f"{w:.6g} rad/s ({w * 30 / math.pi:.6g} rpm)"
 

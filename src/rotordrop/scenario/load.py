@@ -273,7 +273,23 @@ def load_scenario(source="Pang2023", overrides: Mapping[str, Any] | None = None)
     except ValidationError as exc:
         raise _input_error(exc, data) from None
     scenario._overrides = dict(overrides or {})
+    _attach_bearings(scenario)
     return check_scenario(scenario)
+
+
+def _attach_bearings(sc: Scenario) -> None:
+    """Give each bearing its record (`TouchdownBearing.data`): the scenario's own `[catalogue]`
+    entry of that name (checked here) or the built-in one; InputError naming `upper.bearing`
+    or `lower.bearing` if neither has it."""
+    from ..bearings.catalogue import get_bearing, scenario_catalogue
+
+    own = scenario_catalogue(sc.catalogue)
+    for which in ("upper", "lower"):
+        tb = getattr(sc, which)
+        try:
+            tb._data = get_bearing(tb.bearing, own)
+        except InputError as exc:
+            raise InputError(f"{which}.bearing", tb.bearing, exc.allowed) from None
 
 
 def _drop_none(obj):

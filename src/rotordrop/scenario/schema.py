@@ -358,7 +358,7 @@ class TouchdownBearing(_Model):
         50.0, description="damping per ball contact (N s/m)")
     lumped: Lumped = Lumped()
     housing: Housing = Housing()
-    # the bearing's record, set where the scenario's own catalogue is known (checks.py)
+    # the bearing's record, set where the scenario's own catalogue is known (load.py)
     _data: object = PrivateAttr(default=None)
 
     @property

@@ -200,3 +200,13 @@ def test_the_calculator_and_the_listing_take_the_scenario_s_bearings(tmp_path):
     res = CliRunner().invoke(app, ["bearings", "--scenario", own])
     assert res.exit_code == 0 and "7013C-mine: our 7013C" in res.output and "71913C" in res.output
     assert CliRunner().invoke(app, ["bearing", "7013C-mine"]).exit_code == 2  # not built in
+
+
+def test_the_example_scenario_with_its_own_bearing_loads():
+    from pathlib import Path
+
+    from rotordrop.scenario import load_scenario
+
+    sc = load_scenario(Path(__file__).parents[1] / "examples" / "own_bearing.toml")
+    assert sc.upper.data.name == "7013C-example" and sc.upper.data.Z == 20
+    assert "Z" in sc.upper.data.estimates and "d" not in sc.upper.data.estimates  # d from 71913C

@@ -210,3 +210,21 @@ def test_the_example_scenario_with_its_own_bearing_loads():
     sc = load_scenario(Path(__file__).parents[1] / "examples" / "own_bearing.toml")
     assert sc.upper.data.name == "7013C-example" and sc.upper.data.Z == 20
     assert "Z" in sc.upper.data.estimates and "d" not in sc.upper.data.estimates  # d from 71913C
+
+
+def test_a_scenario_with_its_bearings_pickles_and_copies(tmp_path):
+    """A loaded scenario holds its bearings' records and goes to worker processes (dask,
+    processes) and through deep copies; a record's mappingproxies cannot be pickled as they are."""
+    import copy
+    import pickle
+
+    from rotordrop.scenario import load_scenario
+
+    sc = load_scenario(_own(tmp_path))
+    for twin in (pickle.loads(pickle.dumps(sc)), copy.deepcopy(sc)):
+        assert twin.upper.data == sc.upper.data and twin.upper.data.sources == sc.upper.data.sources
+        assert (
+            twin.upper.data.estimates == sc.upper.data.estimates
+            and twin.lower.data == sc.lower.data
+        )
+        assert twin.upper.data.K_n == sc.upper.data.K_n  # its cached Hertz constants recomputed

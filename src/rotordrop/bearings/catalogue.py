@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from functools import cached_property, lru_cache
 from importlib import resources
 from types import MappingProxyType
@@ -141,6 +141,17 @@ class BearingData:
     def is_estimate(self, name: str) -> bool:
         """True if field `name` is an estimate in the catalogue."""
         return name in self.estimates
+
+    def __reduce__(self):
+        """Pickled (and deep-copied) with plain dicts: a scenario holds its bearings' records
+        (`TouchdownBearing.data`) and goes to worker processes; a mappingproxy cannot be pickled."""
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        return _bearing_data, (values | {"sources": dict(self.sources), "estimates": dict(self.estimates)},)
+
+
+def _bearing_data(values: dict) -> BearingData:
+    return BearingData(**values | {"sources": MappingProxyType(values["sources"]),
+                                   "estimates": MappingProxyType(values["estimates"])})
 
 
 class _EntryError(ValueError):

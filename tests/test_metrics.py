@@ -337,6 +337,22 @@ def test_no_contact_and_nan():
     json.dumps(s, allow_nan=False)
 
 
+def test_residual_of_a_run_that_dissipates_nothing_is_scaled_by_the_audits_floor():
+    """Before its first contact a drop dissipates ~1e-27 J: the rounding-level residual is
+    compared with what the energy audit's floor power (1 W) dissipates over the run, not
+    divided by 1e-27 J (which read 4.7e19 and warned)."""
+    from rotordrop.analysis.metrics import ENERGY_TARGET
+    from rotordrop.solve.stepping import ENERGY_POWER_FLOOR
+
+    ds = make_drop().sel(time=slice(0.0, 0.005)).copy(deep=True)
+    span = float(ds.time[-1] - ds.time[0])
+    ds["energy_dissipated"][:] = np.linspace(0.0, 2.6e-27, ds.sizes["time"])
+    ds["energy_residual"][:] = np.linspace(0.0, 1.2e-7, ds.sizes["time"])
+    s = summarize(ds)
+    assert s["energy_residual_relative"] == pytest.approx(1.2e-7 / (ENERGY_POWER_FLOOR * span))
+    assert s["energy_residual_relative"] < ENERGY_TARGET
+
+
 def test_missing_variables_give_none(drop):
     s = summarize(drop.drop_vars(["max_hertz_pressure", "energy_residual"]))
     assert s["max_hertz_pressure_upper_Pa"] is None

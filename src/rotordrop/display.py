@@ -153,7 +153,7 @@ def number_warnings(summary: dict) -> list[str]:
                 f"{PENETRATION_SUSPECT_FRACTION * 100:g} % of its clearance: the contact law is outside "
                 "the small-penetration range it is valid for (docs/metrics.md)"
             )
-    residual = summary.get("energy_residual_relative")  # a number, or null: nothing dissipated
+    residual = summary.get("energy_residual_relative")  # a number, or null: a run of one sample
     if isinstance(residual, (int, float)) and not abs(residual) <= ENERGY_TARGET:
         value = format_number(residual, "") if math.isfinite(residual) else "not finite"
         out.append(

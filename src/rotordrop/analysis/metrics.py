@@ -24,6 +24,7 @@ import numpy as np
 
 from ..assess.thermal import NODES as THERMAL_NODES
 from ..assess.thermal import SOURCES as HEAT_SOURCES
+from ..solve.stepping import ENERGY_POWER_FLOOR
 from . import chunked
 from .orbit import MIN_SPIN, WHIRL_REGIMES, WhirlSums, fit_ellipse_blocks
 
@@ -474,7 +475,12 @@ class _Run:
             if res is not None
             else None
         )
-        return res_max / diss if (res_max is not None and diss is not None and diss > 0) else None
+        if res_max is None or diss is None or not self.n:
+            return None
+        # at least the dissipation of the audit's floor power over the run: a drop that has not
+        # touched yet dissipates ~1e-27 J, and its rounding-level residual over that is no ratio
+        scale = max(diss, ENERGY_POWER_FLOOR * (self.t_end - self.t_start))
+        return res_max / scale if scale > 0 else None
 
 
 def _per_bearing(b: str) -> list[Metric]:
@@ -802,8 +808,9 @@ METRICS: tuple[Metric, ...] = (
     Metric(
         "energy_residual_relative",
         "",
-        "max |energy_residual| over the run divided by energy_dissipated at the end "
-        "(None if nothing is dissipated)",
+        "max |energy_residual| over the run divided by energy_dissipated at the end, or by "
+        "the energy the energy audit's floor power (1 W) dissipates over the run where that is "
+        "more (None for a run of one sample)",
         lambda run: run.energy_residual_relative(),
     ),
     Metric(

@@ -17,6 +17,8 @@ UNITS = [
     ("µm", "m", 1e-6),
     ("rpm", "rad/s", math.pi / 30),
     ("rev/s", "rad/s", 2 * math.pi),
+    ("r/min", "rad/s", math.pi / 30),  # as every output writes a speed
+    ("rev/min", "rad/s", math.pi / 30),
     ("deg", "rad", math.pi / 180),
     ("N/mm**1.5", "N/m**1.5", 1e3**1.5),
     ("N/m^(10/9)", "N/m**1.1111111111111112", 1.0),

@@ -61,7 +61,7 @@ def registry() -> pint.UnitRegistry:
     except Exception:  # noqa: BLE001 - an unusable cache must not stop a run
         ureg = pint.UnitRegistry()
     ureg.define("rpm = revolution / minute = r_per_min")
-    ureg.define("@alias revolution = rev")
+    ureg.define("@alias revolution = rev = r")  # "20000 r/min", as the output writes speeds
     return ureg
 
 

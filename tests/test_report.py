@@ -283,3 +283,37 @@ def test_run_report_shows_the_verdict_and_every_check(tmp_path):
     assert '<p class="headline">FAIL: hertz_pressure_outer 5317 MPa vs 4200 MPa (lower)</p>' in text
     assert text.index("hertz pressure outer <strong>(governing)") < text.index("orbit ratio</td>")
     assert "no stress checks" in text
+
+
+def test_study_report_shows_yes_no_metrics_and_readable_axis_units(tmp_path):
+    """A yes/no metric (stored in study.nc as 0/1, NaN for a failed case) reads yes / no / —
+    in the case table, and a speed axis reads [r/min], not pint's [r_per_min]."""
+    from rotordrop.studies import open_study, run_study
+    from rotordrop.testing import FakeRunner
+
+    study = tmp_path / "study.toml"
+    study.write_text(
+        '[study]\nname = "speeds"\nbase = "Pang2023"\nmode = "zip"\n'
+        '[[axis]]\npath = "drop.speed"\nvalues = ["30 rpm", "60 rpm", "90 rpm"]\n',
+        encoding="utf-8",
+    )
+    out = run_study(
+        study,
+        tmp_path / "out",
+        executor="serial",
+        progress=False,
+        runner=FakeRunner(fail_if=("drop.speed", "90 rpm")),
+    )
+    ds = open_study(out)
+    assert ds["settled"].attrs["flag_meanings"] == "no yes"
+    assert ds["drop.speed"].attrs["units"] == "r_per_min"
+    text = write_report(out).read_text(encoding="utf-8")
+    table = text[text.index('<div class="table-scroll">') :]
+    assert 'drop.speed <span class="unit">[r/min]</span>' in table and "r_per_min" not in table
+    header = table[: table.index("</thead>")]
+    column = re.findall(r"<th[^>]*>(.*?)</th>", header, flags=re.S).index("settled")
+    rows = re.findall(r"<tr[^>]*>(.*?)</tr>", table[table.index("<tbody>") :], flags=re.S)
+    cells = [
+        re.findall(r"<td[^>]*>(.*?)</td>", row, flags=re.S)[column].strip() for row in rows[:3]
+    ]
+    assert cells == ["no", "yes", "—"]  # 0 + 30 (the FakeRunner's sum) > 50 is no; 60 yes; failed

@@ -35,6 +35,10 @@ from rotordrop.units_display import (
         (358.15, "K", "85 °C"),
         (0.05 * math.pi / 180, "rad", "0.05°"),
         (6.387e-3, "s", "6.39 ms"),
+        (0.0, "Pa", "0 MPa"),  # a zero in the unit of its neighbours, not "0 Pa"
+        (0.0, "m", "0 mm"),
+        (0.0, "s", "0 s"),
+        (0.0, "N", "0 N"),
         (0.19, "s", "0.19 s"),
         (307e3, "J", "307 kJ"),
         (1.4e-3, "", "0.0014"),
@@ -62,6 +66,14 @@ def test_a_column_keeps_one_unit():
         "0.441",
         "0",
     ]
+
+
+def test_a_value_far_below_its_columns_unit_gets_an_exponent():
+    """A wear depth of 3.1e-13 m in a µm column reads "3.1e-7", not "0.000000312"."""
+    name, factor, offset = display_unit("m", 3.0e-9)
+    assert name == "µm"
+    cells = [format_number(v, "m", factor, offset) for v in (3.0e-9, 3.12e-13, 8.0e-10, -5e-14)]
+    assert cells == ["0.003", "3.1e-7", "8e-4", "-5e-8"]
 
 
 def test_metric_keys_in_words_and_units():

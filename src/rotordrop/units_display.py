@@ -5,8 +5,9 @@ Results and summary.json stay in SI (docs/outputs.md); only what a person reads 
 Each SI unit maps to a display rule: a fixed unit (lengths in mm, speeds in r/min,
 temperatures in °C, angles in °) or an SI prefix chosen by magnitude (N, kN, MN; MPa;
 ms, s; J, kJ, MJ). Numbers keep three significant digits, with no exponent and with digits
-grouped in threes by a space; dimensionless numbers outside 1e-3 … 1e5 are written
-"1.4e-3".
+grouped in threes by a space; dimensionless numbers outside 1e-3 … 1e5, and numbers below
+1e-3 of the unit they are shown in (a column's small values beside its large ones), are
+written "1.4e-3".
 """
 
 from __future__ import annotations
@@ -37,6 +38,9 @@ _PREFIXED = {
     "s": [("s", 1.0, 0.1), ("ms", 1e-3, 0.0)],
     "m": [("mm", 1e-3, 1e-5), ("µm", 1e-6, 0.0)],
 }
+# the display unit of a zero (or of a column of zeros), where the smallest prefix would read
+# oddly beside its neighbours ("0 Pa" beside "1642 MPa", "0 µm" beside "0.2 mm")
+_ZERO = {"Pa": "MPa", "m": "mm", "s": "s"}
 # SI unit -> (display unit, SI per display unit, offset): shown = SI / factor - offset
 _FIXED = {
     "rad/s": ("r/min", math.pi / 30.0, 0.0),
@@ -86,11 +90,14 @@ def _number(x: float, digits: int = 3) -> str:
     return _group("0" if text in ("-0", "") else text)
 
 
+def _exponent(x: float) -> str:
+    """'1.4e-3': two significant digits and an exponent, for numbers fixed-point cannot show."""
+    mantissa, exponent = f"{x:.1e}".split("e")
+    return f"{mantissa.removesuffix('.0')}e{int(exponent)}"
+
+
 def _dimensionless(x: float) -> str:
-    if x != 0 and not 1e-3 <= abs(x) < 1e5:
-        mantissa, exponent = f"{x:.1e}".split("e")
-        return f"{mantissa.removesuffix('.0')}e{int(exponent)}"
-    return _number(x)
+    return _exponent(x) if x != 0 and not 1e-3 <= abs(x) < 1e5 else _number(x)
 
 
 def display_unit(unit: str, magnitude: float) -> tuple[str, float, float]:
@@ -101,6 +108,10 @@ def display_unit(unit: str, magnitude: float) -> tuple[str, float, float]:
     """
     if unit in _PREFIXED:
         rounded = abs(float(f"{magnitude:.3g}")) if math.isfinite(magnitude) else 0.0
+        if rounded == 0 and unit in _ZERO:
+            return next(
+                (name, factor, 0.0) for name, factor, _ in _PREFIXED[unit] if name == _ZERO[unit]
+            )
         name, factor, _ = next(p for p in _PREFIXED[unit] if rounded >= p[2])
         return name, factor, 0.0
     if unit in _FIXED:
@@ -141,6 +152,8 @@ def format_number(
     shown = x / factor - offset
     if unit in _FIXED and abs(shown) >= 100:
         return _group(f"{shown:.0f}")  # 20 000 r/min, 150 °C: whole units
+    if 0 < abs(shown) < 1e-3:  # far below its column's unit: "3.1e-7", not "0.000000312"
+        return _exponent(shown)
     return _number(shown, digits)
 
 

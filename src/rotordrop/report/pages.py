@@ -21,6 +21,7 @@ from rotordrop.units_display import (
     format_quantity,
     metric_label,
     metric_unit,
+    pretty_unit,
     split_quantity,
 )
 
@@ -486,11 +487,14 @@ def _study_table(ds: xr.Dataset, axes: list[str]) -> dict:
         missing = {d: ds.sizes[d] for d in dims if d not in var.dims}
         values = np.asarray(var.expand_dims(missing).transpose(*dims).values).ravel()
         if name in axes:
-            unit = ds[name].attrs.get("units", "")
+            unit = pretty_unit(ds[name].attrs["units"]) if "units" in ds[name].attrs else ""
             columns.append({"key": name, "label": name, "unit": unit})
             cells.append([{"text": tick(v), "cls": "num"} for v in values])
             continue
         numeric = _numeric(var)
+        if numeric and "flag_meanings" in var.attrs:  # a yes/no metric stored as 0/1
+            values = [None if np.isnan(v) else bool(v) for v in values]
+            numeric = False
         unit = (var.attrs.get("units") or metric_unit(name)) if numeric else ""
         finite = [abs(float(v)) for v in values if numeric and np.isfinite(v)]
         shown, factor, offset = display_unit(unit, max(finite, default=0.0))

@@ -106,6 +106,11 @@ def _is_number(v) -> bool:
     return v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) or isinstance(v, bool)
 
 
+def _is_flag(key: str, metrics) -> bool:
+    values = [m[key] for m in metrics if m.get(key) is not None]
+    return bool(values) and all(isinstance(v, bool) for v in values)
+
+
 def build_dataset(study: Study, records: dict[int, dict]) -> xr.Dataset:
     """The study dataset: one dimension per axis (grid) or `case` (zip / random)."""
     dims, shape = study.dims, study.shape
@@ -159,6 +164,8 @@ def build_dataset(study: Study, records: dict[int, dict]) -> xr.Dataset:
         unit = _unit_of(k)
         if unit and numeric[k]:
             attrs["units"] = unit
+        if _is_flag(k, flat.values()):  # CF flags: a yes/no metric stored as 0/1 (NaN: none)
+            attrs.update(flag_values=np.array([0.0, 1.0]), flag_meanings="no yes")
         data_vars[k] = (dims, arr, attrs)
 
     coords = {}

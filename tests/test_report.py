@@ -86,6 +86,7 @@ def test_verdict_box_renders_the_assessment(tmp_path):
         [
             Check("hertz_pressure_inner", "lower", 5.3e9, 4.2e9, "Pa"),
             Check("peak_axial_force", "upper", 2795.0, 5000.0, "N"),
+            Check("drops_to_l10", "upper", 2.56e9, 10.0, "", sense="min"),
         ]
     )
     summary = {"ok": True, "assessment": block}
@@ -95,6 +96,7 @@ def test_verdict_box_renders_the_assessment(tmp_path):
     assert 'class="verdict fail"' in box and "FAIL" in box
     assert "5300 MPa" in box and "≤ 4200 MPa" in box and "-26.2 %" in box
     assert "2.79 kN" in box and "≤ 5 kN" in box and "+44.1 %" in box
+    assert ">+2.6e10 %<" in box  # a wide margin with an exponent, not "+25599999900.0 %"
     assert box.count("(governing)") == 1
 
 

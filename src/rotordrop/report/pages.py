@@ -200,12 +200,18 @@ def _check_row(check: dict, governing: bool) -> dict:
         "value": text(value),
         "limit": text(limit),
         "sense": "≥" if check.get("sense") == "min" else "≤",
-        "margin": f"{margin * 100:+.1f} %"
-        if isinstance(margin, (int, float)) and math.isfinite(margin)
-        else "n/a",
+        "margin": _margin_text(margin),
         "passed": bool(check.get("passed")),
         "governing": governing,
     }
+
+
+def _margin_text(margin) -> str:
+    """'+18.7 %', '-26.2 %'; a wide margin with an exponent ('+2.6e10 %' for 2.6e9 drops
+    against a limit of 10, not '+25615759393.1 %')."""
+    if not isinstance(margin, (int, float)) or not math.isfinite(margin):
+        return "n/a"
+    return ("+" if margin >= 0 else "") + format_number(100 * margin, "") + " %"
 
 
 def _metric_rows(summary) -> list[dict]:

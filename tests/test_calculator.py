@@ -133,3 +133,18 @@ def test_unloaded_and_table():
     console.print(t)
     text = console.export_text()
     assert "axial stiffness" in text and "N/µm" in text
+
+
+def test_a_deep_groove_has_no_axial_stiffness_in_its_radial_only_model():
+    """The 61809 is modelled radial-only: its axial stiffness is not 0 N/µm (a real one has
+    some) but not modelled — None, and the table says so; no zero reads "-0"."""
+    from rich.console import Console
+
+    r = calculate("61809", 0.0, 2000.0)
+    assert r["axial_stiffness_N_per_m"] is None and r["radial_stiffness_N_per_m"] > 1e8
+    console = Console(record=True, width=100)
+    console.print(format_table(r))
+    text = console.export_text()
+    line = next(t for t in text.splitlines() if "axial stiffness" in t)
+    assert "radial-only model" in line and "N/µm" not in line
+    assert not any(c.strip() == "-0" for t in text.splitlines() for c in t.split("│"))

@@ -204,11 +204,16 @@ def calculate(name: str | BearingData, axial_N: float, radial_N: float, arrangem
         "equivalent_static_load_N": float(P0),
         "static_rating_N": C0,
         "static_safety_factor": float(C0 / P0) if P0 > 0.0 else math.inf,
-        "axial_stiffness_N_per_m": float(K[2, 2]),
+        "axial_stiffness_N_per_m": float(K[2, 2]) if b.angular else None,  # radial-only model
         "radial_stiffness_N_per_m": float(K[0, 0]),
         "stiffness_matrix_N_per_m": K,
         "balls_loaded": int(np.count_nonzero(q > 0.0)),
     }
+
+
+def _per_micron(stiffness):
+    """N/m in N/µm; a stiffness the model does not have (a deep groove's axial) as text."""
+    return "— (radial-only model)" if stiffness is None else stiffness * 1e-6
 
 
 def format_table(result: dict):
@@ -230,11 +235,14 @@ def format_table(result: dict):
         ("ISO 76 limit", result["hertz_limit_Pa"] * 1e-6, "MPa"),
         ("equivalent static load P0", result["equivalent_static_load_N"], "N"),
         ("static safety factor C0/P0", result["static_safety_factor"], ""),
-        ("axial stiffness", result["axial_stiffness_N_per_m"] * 1e-6, "N/µm"),
-        ("radial stiffness", result["radial_stiffness_N_per_m"] * 1e-6, "N/µm"),
+        ("axial stiffness", _per_micron(result["axial_stiffness_N_per_m"]), "N/µm"),
+        ("radial stiffness", _per_micron(result["radial_stiffness_N_per_m"]), "N/µm"),
     ]
     for label, value, unit in rows:
-        t.add_row(label, value if isinstance(value, str) else f"{value:.4g}", unit)
+        if isinstance(value, str):  # a quantity the model does not have: no unit
+            t.add_row(label, value, "")
+        else:
+            t.add_row(label, f"{value + 0.0:.4g}", unit)  # + 0.0: a zero is never "-0"
     status = "[green]ok[/green]" if result["hertz_ok"] else "[red]over the ISO 76 limit[/red]"
     t.add_row("Hertz check", status, "")
     return t

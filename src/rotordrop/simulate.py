@@ -296,7 +296,7 @@ def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None
         interrupted.partial = result
         raise interrupted
     if not run.success:
-        raise SolverError(f"{scenario.name}: {run.message}; the results up to that time are kept", partial=result)
+        raise SolverError(f"{scenario.name}: {run.message}", partial=result)  # the caller keeps .partial or not
     return result
 
 

@@ -335,7 +335,16 @@ def test_spread_table_shows_the_cli_units():
         cases_failed=0,
         confidence=0.9,
         checks=[temp, hertz],
-        metrics=[],
+        metrics=[
+            dict(
+                metric="peak_radial_force_lower_N",
+                median=8.0e3,
+                p95=9.0e3,
+                p95_ci=(8.5e3, 9.5e3),
+                worst=9.9e3,
+                limit=None,
+            )
+        ],
         governing=temp,
         passed=True,
         target=0.05,
@@ -348,4 +357,8 @@ def test_spread_table_shows_the_cli_units():
     assert "40" in line and "60" in line and "150" in line and "°C" in line and "313" not in line
     line = next(t for t in text.splitlines() if "hertz_pressure" in t)
     assert "3500" in line and "4200" in line and "MPa" in line
+    # a metric row in words, with its bearing in the bearing column, as `run` names it
+    cells = next(t for t in text.splitlines() if "peak radial force" in t).split("│")
+    assert [c.strip() for c in cells[1:3]] == ["peak radial force", "lower"]
+    assert "9 [8.5, 9.5]" in cells[4] and "kN" in cells[7] and "_N" not in text
     assert "limit 150 °C" in verdict_text(report)

@@ -461,8 +461,18 @@ def spread_table(report: dict):
             f"{c['p_exceed']:.3f} [{plo:.3f}, {phi:.3f}]",
         )
     for m in report["metrics"]:
-        table.add_row(m["metric"], "", *_spread_cells(m, _metric_unit(m["metric"])), "")
+        table.add_row(*_metric_words(m["metric"]), *_spread_cells(m, _metric_unit(m["metric"])), "")
     return table
+
+
+def _metric_words(key: str) -> tuple[str, str]:
+    """(the metric in words, its bearing or ''): 'peak_radial_force_upper_N' -> ('peak radial
+    force', 'upper'), as `run`'s summary names it."""
+    from ..units_display import metric_label
+
+    label = metric_label(key)
+    words, _, bearing = label.rpartition(", ")
+    return (words, bearing) if bearing in ("upper", "lower") else (label, "")
 
 
 def _spread_cells(row: dict, unit: str, with_limit: bool = False) -> list[str]:

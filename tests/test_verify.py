@@ -62,7 +62,15 @@ def test_cli_prints_the_table_and_the_claim(tmp_path):
     out = tmp_path / "sub" / "verify.json"
     res = runner.invoke(app, ["verify", *SHORT, "--json", str(out), "--check"])
     assert res.exit_code == 0, res.output
-    assert "reference: done in" in res.output and "peak_axial_force_N" in res.output
+    assert "reference: done in" in res.output
+    # each metric in words and in the unit `run` shows it in (kN, mm, ms, r/min), not in SI
+    cells = {
+        line.split("│")[1].strip(): [c.strip() for c in line.split("│")[2:-1]]
+        for line in res.output.splitlines()
+        if "│" in line
+    }
+    assert cells["peak axial force"][2] == "kN" and cells["orbit max radius, upper"][2] == "µm"
+    assert cells["ring speed end, lower"][2] == "r/min" and "peak_axial_force_N" not in res.output
     assert (
         res.output.strip().splitlines()[-1].startswith("met: every non-chaotic metric within 2 %")
     )

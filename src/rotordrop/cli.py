@@ -517,14 +517,26 @@ def verify(
 
 
 def _verify_table(result: dict) -> Table:
-    """`verify`'s comparison as a table: the rows of the validation set's table for one scenario."""
+    """`verify`'s comparison as a table: the rows of the validation set's table for one scenario,
+    each metric in words and both its values in the one engineering unit `run` shows it in."""
+    from .display import row
+    from .units_display import metric_label, metric_unit
     from .validation import TABLE_HEAD, table_rows
 
     table = Table(title=escape(f"{result['scenario']}: the solver as given against the reference"))
-    for i, head in enumerate(TABLE_HEAD[1:]):
-        table.add_column(head, justify="left" if i == 0 else "right")
-    for row in table_rows(result):
-        table.add_row(*map(escape, row[1:]))
+    heads = (*TABLE_HEAD[1:4], "unit", *TABLE_HEAD[4:])
+    for i, head in enumerate(heads):
+        table.add_column(head, justify="left" if i in (0, 3) else "right")
+    n = len(result["rows"])
+    for i, text in enumerate(table_rows(result)):
+        if i < n:  # a metric: its value cells from the display rules, its error cells as given
+            r = result["rows"][i]
+            key = r["metric"]
+            shown = row(metric_label(key), metric_unit(key), (r["fast"], r["reference"]))
+            text = [text[0], shown.label, *shown.values, shown.unit, *text[4:]]
+        else:
+            text = [*text[:4], "", *text[4:]]
+        table.add_row(*map(escape, text[1:]))
     return table
 
 

@@ -243,6 +243,9 @@ def test_fields_command_keeps_paths_whole_and_says_what_each_means_in_80_columns
 
 @pytest.mark.parametrize(("prefix", "hint"), [("uper", "did you mean 'upper'?"),
                                               ("upper.frction", "did you mean 'upper.friction'?"),
+                                              ("housing", "did you mean 'lower.housing' or 'upper.housing'?"),
+                                              ("mass", "did you mean 'lower.housing.mass', 'rotor.mass' or 'upper.housing.mass'?"),
+                                              ("slices", "did you mean 'lower.slices' or 'upper.slices'?"),
                                               ("zzz", "the fields start with name | description")])
 def test_fields_with_a_prefix_that_matches_nothing_is_an_input_error(prefix, hint):
     res = runner.invoke(app, ["fields", prefix], env={"COLUMNS": "300"})

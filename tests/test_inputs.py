@@ -37,6 +37,18 @@ def test_bad_field_names_field_value_and_allowed(overrides, field, allowed):
     assert allowed in str(exc.value)
 
 
+def test_a_misspelt_table_in_a_file_suggests_the_table(tmp_path):
+    """`[rotr]` in a scenario file: the error names the table it most likely meant (before: only
+    the list of what is allowed), as a misspelt field does."""
+    toml = tmp_path / "s.toml"
+    toml.write_text('base = "Pang2023"\n[rotr]\nmass = "45 kg"\n')
+    with pytest.raises(InputError, match="did you mean 'rotor'\\?"):
+        load_scenario(str(toml))
+    toml.write_text('base = "Pang2023"\n[upper.frction.axial]\nmu_static = 0.2\n')
+    with pytest.raises(InputError, match="did you mean 'upper.friction'\\?"):
+        load_scenario(str(toml))
+
+
 def test_none_turns_an_optional_field_off_in_toml_and_on_the_command_line(tmp_path):
     """TOML has no null: an optional field takes the word "none" (any case) for absent."""
     assert load_scenario("Pang2023", {"solver.energy_rtol": "none"}).solver.energy_rtol is None

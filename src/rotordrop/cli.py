@@ -272,12 +272,18 @@ def fields(prefix: str = typer.Argument("", help="only the paths that start with
         hint = suggest_prefix(prefix)
         groups = " | ".join(dict.fromkeys(p.split(".")[0] for p in leaf_fields()))
         raise InputError("prefix", prefix, "no scenario field starts with it"
-                         + (f"; did you mean {hint!r}?" if hint else f"; the fields start with {groups}"))
+                         + (f"; did you mean {_one_of(hint)}?" if hint else f"; the fields start with {groups}"))
     console.print("[dim]path = default, then what it means and what it takes (in SI)[/]", highlight=False)
     for path, spec in listed.items():  # a list, not a table: a path is never cut, at any width
         console.print(f"[bold]{path}[/] = {escape(default_text(path))}", highlight=False, soft_wrap=True)
         for line in (spec.description, f"takes {spec.allowed_text()}"):
             console.print(Padding(escape(line), (0, 0, 0, 4), expand=False), highlight=False)
+
+
+def _one_of(names: list[str], most: int = 8) -> str:
+    """"'a', 'b' or 'c'" (at most `most` names, then how many more)."""
+    quoted = [repr(n) for n in names[:most]] + ([f"{len(names) - most} more"] if len(names) > most else [])
+    return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + " or " + quoted[-1]
 
 
 def _load(text: str, option: str):

@@ -156,22 +156,31 @@ def field_spec(path: str) -> FieldSpec | None:
     return leaf_fields().get(path.split("[", 1)[0])
 
 
+@functools.lru_cache(maxsize=1)
+def _groups() -> tuple[str, ...]:
+    """Every path and every table above one (`upper`, `upper.friction`, `upper.friction.axial`)."""
+    return tuple(
+        sorted({".".join(p.split(".")[:i]) for p in leaf_fields() for i in range(1, p.count(".") + 2)})
+    )
+
+
 def suggest(path: str) -> str | None:
-    """The schema path a misspelt or incomplete `path` most likely meant, or None."""
+    """The schema path or table a misspelt or incomplete `path` most likely meant (`rotor.masss`
+    -> `rotor.mass`, `rotr` -> `rotor`), or None."""
     paths = list(leaf_fields())
     tail = [p for p in paths if p.endswith("." + path.rsplit(".", 1)[-1])]
     if len(tail) >= 1 and "." not in path:
         return tail[0]
-    close = difflib.get_close_matches(path, paths, n=1, cutoff=0.75)
+    close = difflib.get_close_matches(path, _groups(), n=1, cutoff=0.75)
     return close[0] if close else None
 
 
-def suggest_prefix(prefix: str) -> str | None:
-    """The group or path (`upper`, `upper.friction`, `rotor.mass`) a misspelt prefix most likely
-    meant, or None."""
-    groups = {".".join(p.split(".")[:i]) for p in leaf_fields() for i in range(1, p.count(".") + 2)}
-    close = difflib.get_close_matches(prefix, sorted(groups), n=1, cutoff=0.75)
-    return close[0] if close else None
+def suggest_prefix(prefix: str) -> list[str]:
+    """The groups or paths a prefix that starts no path most likely meant: those it ends
+    (`housing` -> `upper.housing`, `lower.housing`), else the closest spelling (`uper` ->
+    `upper`, `upper.frction` -> `upper.friction`); empty if none is close."""
+    ending = [g for g in _groups() if g.endswith("." + prefix)] if prefix else []
+    return ending or difflib.get_close_matches(prefix, _groups(), n=1, cutoff=0.75)
 
 
 def _cell(text) -> str:

@@ -246,6 +246,34 @@ def test_a_second_writer_and_an_unwritable_target_are_refused(tmp_path):
     _one_line_error(res, "is a file, so no directory can be made below it")
 
 
+def test_a_run_and_a_study_never_share_a_directory(tmp_path):
+    """A run into a study's directory, or a study into a run's, would leave neither a set:
+    both are refused before anything runs, and the directory keeps what it had."""
+    from rotordrop.studies import run_study
+    from rotordrop.testing import FakeRunner
+
+    study_file = tmp_path / "s.toml"
+    study_file.write_text('[study]\nname = "s"\nbase = "Pang2023"\nmode = "zip"\n'
+                          '[[axis]]\npath = "rotor.mass"\nvalues = ["40 kg", "50 kg"]\n')
+    study = run_study(study_file, tmp_path / "study", executor="serial", progress=False,
+                      runner=FakeRunner())
+    before = _snapshot(study)
+    res = runner.invoke(app, ["run", "Pang2023-centric", "--out", str(study), *SHORT])
+    _one_line_error(res, "holds a study (cases.jsonl", "choose another --out")
+    with pytest.raises(OutputError, match="holds a study"):
+        _result("x").save(study)
+    assert _snapshot(study) == before
+
+    run = tmp_path / "run"
+    _result("mine").save(run, figures=False)
+    before = _snapshot(run)
+    res = runner.invoke(app, ["sweep", str(study_file), "--out", str(run), "--executor", "serial"])
+    _one_line_error(res, "holds a run's results (results.nc, summary.json)")
+    res = runner.invoke(app, ["assess", "Pang2023-centric", "--samples", "2", "--out", str(run)])
+    _one_line_error(res, "holds a run's results")
+    assert _snapshot(run) == before
+
+
 # ------------------------------------------------------------------ streamed runs
 
 

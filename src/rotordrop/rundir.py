@@ -87,12 +87,23 @@ class RunDir:
         return exclusive_lock(self.path / LOCK_FILE, refuse)
 
     def probe(self, needed_bytes: int) -> None:
-        """Before an integration: writable, not taken by another writer or program, room for
-        about `needed_bytes`. Raises OutputError."""
+        """Before an integration: writable, not a study's directory, not taken by another writer
+        or program, room for about `needed_bytes`. Raises OutputError."""
+        self.refuse_a_study()
         with self.locked():
             self.recover()
             check_free_space(self.path, needed_bytes)
             check_not_open(self.path / RESULTS)
+
+    def refuse_a_study(self) -> None:
+        """OutputError if the directory holds a study (its cases.jsonl, manifest or study.nc):
+        a run's files beside a study's would make neither a set."""
+        from .studies.storage import CASES_FILE, DATASET_FILE, MANIFEST_FILE
+
+        held = [n for n in (CASES_FILE, MANIFEST_FILE, DATASET_FILE) if (self.path / n).is_file()]
+        if held:
+            raise OutputError(self.path, f"holds a study ({', '.join(held)}); a run needs a directory "
+                                         "of its own: choose another --out")
 
     def recover(self) -> None:
         """Finish a commit that a kill interrupted, or discard a set that was never committed."""
@@ -118,6 +129,7 @@ class RunDir:
         """Yield a fresh staging directory; when the block ends normally its files become the
         run's set (replacing the older set except the names in `keep`). On an error nothing of
         the new set is committed and the older set stays; an OSError becomes an OutputError."""
+        self.refuse_a_study()
         with self.locked():
             self.recover()
             try:

@@ -18,7 +18,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 from matplotlib.ticker import MaxNLocator
 
-from .storage import read_records
+from .storage import MANIFEST_FILE, read_records
 
 __all__ = ["paper_figures", "case_dataset", "design_map", "DESIGN_MAP"]
 
@@ -69,7 +69,7 @@ def design_map(ds, path, x: str | None = None, y: str | None = None) -> Path | N
 
 
 def _manifest(table_dir: Path) -> dict | None:
-    p = table_dir / "manifest.json"
+    p = table_dir / MANIFEST_FILE
     return json.loads(p.read_text(encoding="utf-8")) if p.exists() else None
 
 

@@ -28,6 +28,7 @@ import xarray as xr
 
 from ..errors import InputError, OutputError
 from ..fsutil import atomic_write_bytes, exclusive_lock, netcdf_bytes
+from ..rundir import RESULTS, SUMMARY
 from .runner import atomic_write_text, to_jsonable
 from .spec import Study
 
@@ -35,6 +36,7 @@ __all__ = ["StudyStore", "build_dataset", "flatten_metrics", "open_study", "read
 
 CASES_FILE = "cases.jsonl"
 DATASET_FILE = "study.nc"
+MANIFEST_FILE = "manifest.json"
 LOCK_FILE = ".study.lock"
 
 # unit suffixes of summary keys (docs/metrics.md §1: the unit is in the key)
@@ -202,6 +204,10 @@ def study_dir_lock(directory: Path):
     """An exclusive lock on a study directory (created if needed) for a with-block; another
     process holding it gets an InputError at once, naming its pid."""
     directory = Path(directory)
+    held = [n for n in (RESULTS, SUMMARY) if (directory / n).is_file()]
+    if held:  # a study's files beside a run's would make neither a set (docs/outputs.md)
+        raise InputError("out_dir", str(directory), f"holds a run's results ({', '.join(held)}); a study "
+                                                    "needs a directory of its own: choose another")
     try:
         directory.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -234,7 +240,7 @@ class StudyStore:
 
     def prepare(self, resume: bool) -> dict[int, dict]:
         """Create or reopen the directory; returns the finished records (on resume)."""
-        manifest_path = self.dir / "manifest.json"
+        manifest_path = self.dir / MANIFEST_FILE
         existing = read_records(self.cases_path)
         if manifest_path.exists() or existing:
             if not resume:

@@ -231,6 +231,53 @@ def test_sweep_table_keeps_every_number_whole_in_a_narrow_terminal(tmp_path):
     assert "1.869" in text and "2.355" in text and "11.04" in text and "case" in text
 
 
+def test_sweep_marks_the_flagged_cases_and_says_why_cases_failed(tmp_path, monkeypatch):
+    from rotordrop import cli
+
+    flagged = {
+        "penetration_suspect_upper": True,
+        "max_penetration_radial_upper_m": 4.2e-5,
+        "max_penetration_axial_upper_m": -1e-4,
+        "energy_residual_relative": 2.5e-3,
+    }
+    cases = [
+        {
+            "index": 0,
+            "status": "ok",
+            "overrides": {"rotor.mass": "25 kg"},
+            "metrics": {"peak_axial_force_N": 1500.0, "energy_residual_relative": 1e-4},
+        },
+        {
+            "index": 1,
+            "status": "ok",
+            "overrides": {"rotor.mass": "45 kg"},
+            "metrics": {"peak_axial_force_N": 2355.0, **flagged},
+        },
+        {
+            "index": 2,
+            "status": "failed",
+            "overrides": {"rotor.mass": "65 kg"},
+            "metrics": None,
+            "error": "SolverError: too many steps (t = 0.006 s)",
+        },
+    ]
+    (tmp_path / "cases.jsonl").write_text("".join(json.dumps(c) + "\n" for c in cases))
+    console = display_console()
+    monkeypatch.setattr(cli, "console", console)
+    console.print(_case_table(tmp_path))
+    cli._print_case_notes(tmp_path)
+    text = console.export_text()
+    rows = {
+        line.split()[1]: line for line in text.splitlines() if line[:1] in "│|" and "kg" in line
+    }
+    assert "flagged" not in rows["0"] and "ok, flagged" in rows["1"] and "flagged" not in rows["2"]
+    flags = [line for line in text.splitlines() if line.startswith("case ")]
+    assert len(flags) == 3 and all(line.startswith("case 1: ") for line in flags[:2])
+    assert "radial 0.042 mm" in flags[0] and "axial" not in flags[0].split("(")[1].split(")")[0]
+    assert "energy residual 0.0025" in flags[1]
+    assert flags[2] == "case 2: failed: SolverError: too many steps (t = 0.006 s)"
+
+
 def test_paper_prints_the_headline_rows(tmp_path):
     rows = [
         {

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -314,3 +315,21 @@ def test_comparison_of_an_empty_directory_has_every_row_and_no_numbers(tmp_path)
     assert len(cmp["numbers"]) > 20 and all(r["ours"] is None for r in cmp["numbers"])
     assert all(t["holds"] is None for t in cmp["trends"])
     assert (tmp_path / "comparison.md").exists()
+
+
+def test_progress_line_keeps_its_counts_and_times_whole_on_80_columns(monkeypatch):
+    """A long study name beside the bar: the bar gives way, not the counts and times (they
+    read '0:00… elapsed • 0:00:… left' before)."""
+    import rich
+    from rich.console import Console
+
+    from rotordrop.studies.run import _Progress
+
+    console = Console(width=80, record=True, force_terminal=False)
+    monkeypatch.setattr(rich, "_console", console)
+    with _Progress(True, "Pang2023-table4-clearance-quick", 4, 0, 0) as bar:
+        for ok in (True, False, True, True):
+            bar.advance(ok)
+    line = console.export_text().strip().splitlines()[-1]
+    assert line.startswith("Pang2023-table4-clearance-quick ")
+    assert re.search(r" 4/4 1 failed • \d:\d\d:\d\d elapsed • \d:\d\d:\d\d left$", line), line

@@ -220,7 +220,8 @@ def _print_run(summary: dict, name: str, out: Path, figures: bool) -> None:
 
     title = f"{name} — summary" if summary.get("ok") else f"{name} — {stopped_label(summary)}, metrics of its valid part only"
     print_summary(summary, title)
-    console.print(f"results in [bold]{out}[/] (results.nc, summary.json{', figures' if figures else ''})")
+    console.print(f"results in [bold]{escape(str(out))}[/] (results.nc, summary.json"
+                  f"{', figures' if figures else ''})", soft_wrap=True)
     _print_verdict(summary["assessment"])
 
 
@@ -356,13 +357,30 @@ SWEEP_METRICS = {"peak_axial_force_N": "axial peak", "peak_radial_force_upper_N"
                  "max_hertz_pressure_lower_Pa": "Hertz low", "whirl_upper": "whirl up"}
 
 
-def _case_table(directory: Path) -> Table:
-    """One row per case: what the study varies, its status and the key metrics."""
-    from .analysis.metrics import REGISTRY
-    from .display import row
+#: how many failed or flagged cases `sweep` names under its table (the rest: counted)
+CASES_NOTED = 10
+
+
+def _case_records(directory: Path) -> list[dict]:
     from .studies.storage import CASES_FILE, read_records
 
-    records = [r for _, r in sorted(read_records(directory / CASES_FILE).items())]
+    return [r for _, r in sorted(read_records(directory / CASES_FILE).items())]
+
+
+def _case_flags(record: dict) -> list[str]:
+    """A finished case's flags on its numbers (display.number_warnings), as `run` prints them."""
+    from .display import number_warnings
+
+    return number_warnings(record.get("metrics") or {}) if record.get("status") == "ok" else []
+
+
+def _case_table(directory: Path) -> Table:
+    """One row per case: what the study varies, its status ("ok, flagged" where a number of it
+    is flagged; both named under the table) and the key metrics."""
+    from .analysis.metrics import REGISTRY
+    from .display import row
+
+    records = _case_records(directory)
     varied = [k for k in dict.fromkeys(k for r in records for k in (r.get("overrides") or {}))
               if len({str((r.get("overrides") or {}).get(k)) for r in records}) > 1]
     table = Table(title=f"{directory.name}: {len(records)} cases (all metrics: study.nc)")
@@ -378,8 +396,24 @@ def _case_table(directory: Path) -> Table:
                          min_width=max([len(v) for v in c.values] + [0 if c.unit else 8]))
     for i, r in enumerate(records):
         table.add_row(str(r.get("index")), *(str(r["overrides"].get(k)) for k in varied),
-                      str(r.get("status")), *(c.values[i] for c in columns))
+                      str(r.get("status")) + (", flagged" if _case_flags(r) else ""),
+                      *(c.values[i] for c in columns))
     return table
+
+
+def _print_case_notes(directory: Path) -> None:
+    """Why each failed case failed and each flag of a flagged one, a line each, for the first
+    CASES_NOTED cases that have any; then how many more."""
+    notes = ((r.get("index"), [f"failed: {r.get('error')}"] if r.get("status") == "failed" else _case_flags(r))
+             for r in _case_records(directory))
+    noted = [(index, lines) for index, lines in notes if lines]
+    for index, lines in noted[:CASES_NOTED]:
+        for line in lines:
+            console.print(f"[bold yellow]case {index}:[/] {escape(str(line))}", highlight=False)
+    if len(noted) > CASES_NOTED:
+        console.print(f"[bold yellow]{len(noted) - CASES_NOTED} more cases failed or flagged[/] (their "
+                      "errors are in cases.jsonl; what flags a case, penetration_suspect_* and "
+                      "energy_residual_relative, is in study.nc)", highlight=False)
 
 
 @app.command()
@@ -406,7 +440,9 @@ def sweep(
         path = run_study(spec, target, executor=executor, scheduler=scheduler, resume=resume,
                          workers=workers)
     wide_console().print(_case_table(Path(path)))
-    console.print(f"study written to [bold]{path}[/] (cases.jsonl, study.nc; `rotordrop report {path}`)")
+    _print_case_notes(Path(path))
+    console.print(f"study written to [bold]{escape(str(path))}[/] (cases.jsonl, study.nc; "
+                  f"`rotordrop report {escape(str(path))}`)", soft_wrap=True)
 
 
 #: how many of the comparison's numbers `paper` prints (the rest: comparison.md)
@@ -462,7 +498,8 @@ def assess(
                                     workers=workers, scheduler=scheduler, progress=progress)
     wide_console().print(spread_table(report))
     console.print(verdict_text(report), highlight=False, soft_wrap=True)
-    console.print(f"ensemble written to [bold]{path}[/] (ensemble.json, ensemble_cases.csv, ensemble_margins.png)")
+    console.print(f"ensemble written to [bold]{escape(str(path))}[/] (ensemble.json, ensemble_cases.csv, "
+                  "ensemble_margins.png)", soft_wrap=True)
     if check and not report["passed"]:
         raise typer.Exit(3)
 
@@ -563,8 +600,9 @@ def paper(
                     f"{' --quick' if quick else ''}` runs the rest"):
         path = Path(run_paper(out, executor=executor, resume=resume, quick=quick))
     console.print(_comparison_table(path))
-    console.print(f"paper study written to [bold]{path}[/]: every number and trend in "
-                  f"{path / 'comparison.md'}, the figures in {path / 'figures'}")
+    console.print(f"paper study written to [bold]{escape(str(path))}[/]: every number and trend in "
+                  f"{escape(str(path / 'comparison.md'))}, the figures in {escape(str(path / 'figures'))}",
+                  soft_wrap=True)
 
 
 @app.command()
@@ -574,7 +612,7 @@ def report(directory: Path = typer.Argument(..., help="a run or study directory"
     from .report.html import write_report
 
     path = write_report(directory)
-    console.print(f"report: [bold]{path}[/]")
+    console.print(f"report: [bold]{escape(str(path))}[/]", soft_wrap=True)
 
 
 def _reflowed_help(typer_app: typer.Typer) -> None:

@@ -76,12 +76,22 @@ class _Progress:
             TimeElapsedColumn,
             TimeRemainingColumn,
         )
+        from rich.table import Column
+
+        def whole():  # a column never cut: the bar alone gives way to a long study name
+            return Column(no_wrap=True)
 
         self.bar = Progress(
-            TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-            TextColumn("[red]{task.fields[failed]} failed"), TextColumn("•"),
-            TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn(),
-            transient=False)
+            TextColumn("[bold]{task.description}", table_column=Column(no_wrap=True, overflow="ellipsis")),
+            BarColumn(bar_width=None, table_column=Column(ratio=1)),
+            MofNCompleteColumn(table_column=whole()),
+            TextColumn("[red]{task.fields[failed]} failed", table_column=whole()),
+            TextColumn("•", table_column=whole()),
+            TimeElapsedColumn(table_column=whole()),
+            TextColumn("elapsed •", table_column=whole()),
+            TimeRemainingColumn(table_column=whole()),
+            TextColumn("left", table_column=whole()),
+            transient=False, expand=True)
         self.task = self.bar.add_task(title, total=total, completed=done, failed=failed)
 
     def __enter__(self):

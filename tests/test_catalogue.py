@@ -17,6 +17,14 @@ def test_names_and_unknown_bearing():
         get_bearing("6205")
     assert err.value.field == "bearing" and err.value.value == "6205"
     assert "known bearings" in str(err.value) and "71913C" in str(err.value)
+    assert "did you mean" not in str(err.value)  # nothing is close to it
+
+
+@pytest.mark.parametrize("typed, meant", [("71913c", "71913C"), ("71913C-fc", "71913C-FC"),
+                                          ("61908", "61809"), ("71913C-hybird", "71913C-hybrid")])
+def test_a_misspelt_bearing_name_suggests_the_closest(typed, meant):
+    with pytest.raises(InputError, match=f"known bearings: .*; did you mean '{meant}'\\?$"):
+        get_bearing(typed)
 
 
 @pytest.mark.parametrize("name", NAMES)

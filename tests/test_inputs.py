@@ -25,6 +25,7 @@ BAD = [
     ({"rotor.colour": "red"}, "rotor.colour", "unknown key"),
     ({"upper.contact.axial.law": "sticky"}, "upper.contact.axial.law", "impact"),
     ({"upper.friction.radial.law": "glue"}, "upper.friction.radial.law", "coulomb"),
+    ({"upper.friction.radial.law": "Adams"}, "upper.friction.radial.law", "did you mean 'adams'?"),
     ({"rotor.mass": "none"}, "rotor.mass", "cannot parse"),  # "none" only for optional fields
 ]
 
@@ -90,8 +91,11 @@ def test_a_study_file_given_to_run_and_a_scenario_given_to_sweep_say_which_comma
 
 
 def test_unknown_preset_and_bearing():
-    with pytest.raises(InputError, match="Pang2023"):
+    with pytest.raises(InputError, match="Pang2023") as err:
         load_scenario("NoSuchPreset")
+    assert "did you mean" not in str(err.value)
+    with pytest.raises(InputError, match="did you mean 'Pang2023-centric'"):
+        load_scenario("pang2023-centrik")
     with pytest.raises(InputError, match="known bearings"):
         simulate(load_scenario("Pang2023", {"upper.bearing": "6205-XYZ"}))
 

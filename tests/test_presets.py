@@ -22,6 +22,13 @@ def test_presets_listed_with_citation_and_assumptions():
     assert load_scenario("Pang2023-centric").eccentric.angle == 0.0
 
 
+def test_presets_are_listed_by_name_the_default_first():
+    """By preset name, not by file name (where "Pang2023.toml" sorted after every
+    "Pang2023-….toml" and "-spindown-long" before "-spindown")."""
+    names = list(list_presets())
+    assert names == sorted(names) and names[0] == "Pang2023"
+
+
 def test_an_assumption_about_a_value_that_is_changed_is_retracted(tmp_path):
     """A derived file or an override that sets a value drops the base's note justifying it (the
     note describes the base's value): the coast-down sets its solver and housings, whose

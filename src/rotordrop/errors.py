@@ -7,6 +7,16 @@ the results computed so far (the CLI writes them and exits with status 1). `Inte
 KeyboardInterrupt) is Ctrl-C during an integration; it carries the same (exit status 130).
 """
 
+import difflib
+
+
+def did_you_mean(value, names) -> str:
+    """The hint "; did you mean '71913C'?" for the one of `names` a misspelt or miscased `value`
+    most likely meant (difflib's closeness, 0.6), or "" where none is close."""
+    lower = {str(n).lower(): str(n) for n in names}
+    close = difflib.get_close_matches(str(value).lower(), list(lower), n=1, cutoff=0.6)
+    return f"; did you mean {lower[close[0]]!r}?" if close else ""
+
 
 class RotordropError(Exception):
     """Base class of every error rotordrop raises on purpose."""

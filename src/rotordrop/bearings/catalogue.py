@@ -16,7 +16,7 @@ from functools import cached_property, lru_cache
 from importlib import resources
 from types import MappingProxyType
 
-from ..errors import InputError
+from ..errors import InputError, did_you_mean
 from .hertz import MATERIALS, STEEL, BallHertz, Material, ball_hertz, get_material
 
 _UNITS = {None: 1.0, "": 1.0, "m": 1.0, "mm": 1e-3, "um": 1e-6, "deg": math.pi / 180.0,
@@ -290,4 +290,6 @@ def get_bearing(name: str, own: Mapping[str, BearingData] | None = None) -> Bear
         return cat[name]
     except (KeyError, TypeError):
         raise InputError("bearing", name, "known bearings: " + ", ".join(cat)
-                         + ("" if own else "; a scenario adds its own in [catalogue] (docs/bearings.md §3.1)")) from None
+                         + ("" if own else "; a scenario adds its own in [catalogue] (docs/bearings.md §3.1)")
+                         + did_you_mean(name, cat)) from None
+

@@ -9,7 +9,6 @@ unknown keys (with the field they most likely meant), bad values and cross-field
 from __future__ import annotations
 
 import copy
-import difflib
 import tomllib
 from collections.abc import Mapping
 from functools import lru_cache
@@ -20,7 +19,7 @@ from typing import Any
 import tomli_w
 from pydantic import BaseModel, ValidationError
 
-from ..errors import InputError
+from ..errors import InputError, did_you_mean
 from ..inputfiles import parse_toml, read_text
 from .checks import check_scenario
 from .fields import field_spec, suggest
@@ -30,9 +29,9 @@ PRESET_PACKAGE = "rotordrop.scenario.presets"
 
 
 def list_presets() -> dict[str, str]:
-    """Preset name -> one-line description."""
+    """Preset name -> one-line description, by name (the default, `Pang2023`, first)."""
     out = {}
-    for entry in sorted(resources.files(PRESET_PACKAGE).iterdir(), key=lambda p: p.name):
+    for entry in sorted(resources.files(PRESET_PACKAGE).iterdir(), key=lambda p: p.name.removesuffix(".toml")):
         if entry.name.endswith(".toml"):
             data = tomllib.loads(entry.read_text())
             out[entry.name[:-5]] = data.get("description", "").strip().splitlines()[0] if data.get("description") else ""
@@ -56,7 +55,8 @@ def _locate(name: str, field: str, folder: Path | None) -> tuple[str, dict]:
         path = folder / path
     if not path.exists():
         where = f" (looked for {path})" if folder is not None else ""
-        raise InputError(field, name, f"not a preset nor a file{where}; presets: " + ", ".join(list_presets()))
+        raise InputError(field, name, f"not a preset nor a file{where}; presets: " + ", ".join(list_presets())
+                         + did_you_mean(name, list_presets()))
     return str(path.resolve()), parse_toml(read_text(path, field), name, field)
 
 
@@ -216,9 +216,7 @@ def _range_message(kind: str, path: str, msg: str) -> str:
 def _choice_message(path: str, value) -> str:
     spec = field_spec(path)
     choices = [str(c) for c in spec.choices] if spec else []
-    close = difflib.get_close_matches(str(value), choices, n=1, cutoff=0.6)
-    hint = f"; did you mean '{close[0]}'?" if close else ""
-    return "allowed: " + ", ".join(f"'{c}'" for c in choices) + hint
+    return "allowed: " + ", ".join(f"'{c}'" for c in choices) + did_you_mean(value, choices)
 
 
 _PLAIN = {

@@ -47,6 +47,26 @@ def test_an_assumption_about_a_value_that_is_changed_is_retracted(tmp_path):
     assert "amb" not in load_scenario(str(mine)).assumptions
 
 
+def test_a_scenario_that_changes_its_base_says_so_in_its_description(tmp_path):
+    """The base's description describes the base's values ("the seed's 45 kg vertical rotor at
+    20 000 r/min"): a file or an override that changes them without a description of its own
+    names what it changes, and keeps the base's words after it."""
+    centric = load_scenario("Pang2023-centric").description
+    mine = tmp_path / "mine.toml"
+    mine.write_text('name = "mine"\nbase = "Pang2023-centric"\n[rotor]\nmass = "40 kg"\n'
+                    '[drop]\nspeed = "15000 rpm"\n')
+    assert load_scenario(str(mine)).description == (
+        f"Pang2023-centric with rotor.mass, drop.speed changed; Pang2023-centric: {centric}")
+    assert load_scenario("Pang2023-centric", {"rotor.mass": 40}).description == (
+        f"Pang2023-centric with rotor.mass changed; Pang2023-centric: {centric}")
+    mine.write_text('name = "mine"\nbase = "Pang2023-centric"\n')  # a new name changes nothing
+    assert load_scenario(str(mine)).description == centric
+    mine.write_text('base = "Pang2023-centric"\ndescription = "ours"\n[rotor]\nmass = 40\n')
+    assert load_scenario(str(mine), {"drop.speed": 1000}).description == (
+        f"{mine} with drop.speed changed; {mine}: ours")
+    assert load_scenario(str(mine), {"description": "mine"}).description == "mine"
+
+
 REFERENCE = {"solver.method": "dopri5", "solver.atol": 1e-9}
 # The shipped solver against the reference on both presets: tests/test_validation_set.py (the
 # presets are the first two scenarios of the validation set, with the chaotic metrics found and

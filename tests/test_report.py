@@ -319,3 +319,13 @@ def test_study_report_shows_yes_no_metrics_and_readable_axis_units(tmp_path):
         re.findall(r"<td[^>]*>(.*?)</td>", row, flags=re.S)[column].strip() for row in rows[:3]
     ]
     assert cells == ["no", "yes", "—"]  # 0 + 30 (the FakeRunner's sum) > 50 is no; 60 yes; failed
+
+
+def test_the_scenario_table_counts_changed_inputs_not_its_labels():
+    """An override changes the description too ("Pang2023 with rotor.mass changed; …"), but
+    only the inputs count as fields that differ from the preset, as the name does not."""
+    from rotordrop.report.pages import _scenario
+    from rotordrop.scenario import load_scenario
+
+    toml_text = load_scenario("Pang2023", {"rotor.mass": 40}).to_toml()
+    assert _scenario(toml_text, "Pang2023")["changed"] == ["rotor.mass"]

@@ -328,7 +328,8 @@ def _scenario(toml_text, name) -> dict | None:
         spec = field_spec(path)
         unit = (spec.unit or "") if spec is not None else ""
         number, shown = _field_text(value, unit)
-        differs = bool(reference) and path != "name" and not _same(value, reference.get(path))
+        label = path in ("name", "description")  # what the scenario is called, not an input
+        differs = bool(reference) and not label and not _same(value, reference.get(path))
         if differs:
             changed.append(path)
         section = path.split(".")[0] if "." in path else "scenario"

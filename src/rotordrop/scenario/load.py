@@ -87,7 +87,9 @@ def _resolve_base(data: dict, folder: Path | None, chain: tuple) -> dict:
     if not isinstance(base, str) or not base.strip():
         raise InputError(field, base, "a preset name or a scenario file path")
     merged = _read_source(base, field, folder, chain)
-    _retract(merged, _set_paths(data))
+    paths = _set_paths(data)
+    _retract(merged, paths)
+    _note_changes(merged, base, paths)
     _deep_update(merged, data)
     return merged
 
@@ -116,6 +118,16 @@ def _retract(data: dict, paths: list[str]) -> None:
     if isinstance(notes, dict):
         for key in [k for k in notes if any(_about(p, k) for p in paths)]:
             del notes[key]
+
+
+def _note_changes(data: dict, origin: str, paths: list[str]) -> None:
+    """Prefix the inherited description with what a derived file or an override changes
+    ("Pang2023 with rotor.mass changed; Pang2023: …"): unchanged, it would describe the base's
+    values. A description set alongside replaces it; a new name alone changes nothing."""
+    changed = [p for p in paths if p not in ("name", "description", "citation")]
+    text = data.get("description")
+    if changed and "description" not in paths and isinstance(text, str) and text:
+        data["description"] = f"{origin} with {', '.join(changed)} changed; {origin}: {text}"
 
 
 def _deep_update(target: dict, update: dict) -> None:
@@ -266,6 +278,8 @@ def load_scenario(source="Pang2023", overrides: Mapping[str, Any] | None = None)
     for path, value in (overrides or {}).items():
         _set_path(data, path, value)
     _retract(data, list(overrides or {}))
+    origin = str(source) if isinstance(source, (str, Path)) else str(data.get("name", "the scenario"))
+    _note_changes(data, origin, list(overrides or {}))
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as exc:

@@ -187,6 +187,49 @@ def test_every_option_has_help():
     assert missing == []
 
 
+def test_the_commands_that_run_drops_take_the_same_options():
+    """-o/--out, --progress/--no-progress and --workers read alike wherever they apply: `sweep
+    -o DIR` failed with "No such option: -o" where `run -o DIR` worked."""
+    import typer.main
+
+    commands = typer.main.get_command(app).commands
+
+    def flags(name):
+        return {f for p in commands[name].params for f in (*p.opts, *p.secondary_opts)}
+
+    for name in ("run", "sweep", "assess", "paper"):
+        assert {"-o", "--out", "--progress", "--no-progress"} <= flags(name), name
+    for name in ("sweep", "assess", "paper"):
+        assert {"--workers", "--executor"} <= flags(name), name
+
+
+def test_sweep_and_paper_pass_out_progress_and_workers_on(tmp_path, monkeypatch):
+    import rotordrop.studies as studies
+
+    seen = {}
+
+    def fake(*args, **kwargs):
+        seen[kwargs.get("progress")] = kwargs
+        out = tmp_path / "out"
+        out.mkdir(exist_ok=True)
+        (out / "cases.jsonl").write_text("")
+        (out / "comparison.json").write_text(json.dumps({"numbers": [], "trends": []}))
+        return out
+
+    monkeypatch.setattr(studies, "run_study", fake)
+    monkeypatch.setattr(studies, "run_paper", fake)
+    spec = tmp_path / "study.toml"
+    spec.write_text(
+        '[study]\nname = "s"\nbase = "Pang2023"\nmode = "grid"\n'
+        '[[axis]]\npath = "rotor.mass"\nvalues = [40, 50]\n'
+    )
+    res = runner.invoke(app, ["sweep", str(spec), "-o", str(tmp_path / "a"), "--no-progress"])
+    assert res.exit_code == 0, res.output
+    res = runner.invoke(app, ["paper", "-o", str(tmp_path / "b"), "--progress", "--workers", "3"])
+    assert res.exit_code == 0, res.output
+    assert seen[True]["workers"] == 3 and False in seen
+
+
 def test_sweep_table_shows_what_varies_and_the_key_metrics(tmp_path):
     cases = [
         {

@@ -31,6 +31,27 @@ def wide_console() -> Console:
 
 DEFAULT_PRESET = "Pang2023"
 
+
+# the options that several commands take, defined once so that they read alike everywhere
+def _out_option(default: Path | None, what: str):
+    return typer.Option(default, "--out", "-o", help=what)
+
+
+def _progress_option(what: str = "show a progress bar (on a terminal)"):
+    return typer.Option(True, "--progress/--no-progress", help=what)
+
+
+def _workers_option():
+    return typer.Option(None, "--workers", help="processes (default: all cores)")
+
+
+def _executor_option():
+    return typer.Option("processes", "--executor", help="serial | processes | dask")
+
+
+def _scheduler_option():
+    return typer.Option(None, "--scheduler", help="address of a running dask scheduler")
+
 #: set by `main` (the console script): this process is the command's own and ends with it
 _OWN_PROCESS = False
 
@@ -137,9 +158,9 @@ def print_summary(summary: dict, title: str) -> None:
 def run(
     scenario: str = typer.Argument(DEFAULT_PRESET, help="preset name or scenario TOML file"),
     set_: list[str] | None = typer.Option(None, "--set", help="override a field: path=value, e.g. rotor.mass='50 kg' (repeatable; `rotordrop fields` lists them)"),
-    out: Path = typer.Option(Path("runs/latest"), "--out", "-o", help="output directory"),
+    out: Path = _out_option(Path("runs/latest"), "output directory"),
     figures: bool = typer.Option(True, "--figures/--no-figures", help="write PNG figures"),
-    progress: bool = typer.Option(True, "--progress/--no-progress", help="show a progress bar (on a terminal)"),
+    progress: bool = _progress_option(),
     check: bool = typer.Option(False, "--check", help="exit with 3 when the verdict is FAIL (docs/assessment.md §3)"),
 ):
     """Simulate one drop and write results.nc, summary.json and figures; the last line is the
@@ -420,11 +441,12 @@ def _print_case_notes(directory: Path) -> None:
 @_user_errors
 def sweep(
     study: Path = typer.Argument(..., help="study TOML file"),
-    out: Path | None = typer.Option(None, "--out", help="study directory (default runs/<study name>)"),
-    executor: str = typer.Option("processes", "--executor", help="serial | processes | dask"),
-    scheduler: str | None = typer.Option(None, "--scheduler", help="address of a running dask scheduler"),
+    out: Path | None = _out_option(None, "study directory (default runs/<study name>)"),
+    executor: str = _executor_option(),
+    scheduler: str | None = _scheduler_option(),
     resume: bool = typer.Option(False, "--resume", help="continue an interrupted study"),
-    workers: int | None = typer.Option(None, "--workers", help="processes (default: all cores)"),
+    workers: int | None = _workers_option(),
+    progress: bool = _progress_option("show the cases-done bar (on a terminal)"),
 ):
     """Run a parameter study (grid, zip or random) and store its metrics case by case."""
     from .inputfiles import check_output_dir
@@ -438,7 +460,7 @@ def sweep(
     with _resumable(f"the finished cases are kept in {target}; `rotordrop sweep {study} --out {target} "
                     "--resume` runs the rest"):
         path = run_study(spec, target, executor=executor, scheduler=scheduler, resume=resume,
-                         workers=workers)
+                         workers=workers, progress=progress)
     wide_console().print(_case_table(Path(path)))
     _print_case_notes(Path(path))
     console.print(f"study written to [bold]{escape(str(path))}[/] (cases.jsonl, study.nc; "
@@ -474,13 +496,13 @@ def _comparison_table(directory: Path) -> Table:
 def assess(
     scenario: str = typer.Argument(DEFAULT_PRESET, help="preset name or scenario TOML file"),
     samples: int | None = typer.Option(None, "--samples", help="drops in the ensemble (default uncertainty.samples, 64)"),
-    workers: int | None = typer.Option(None, "--workers", help="processes (default: all cores)"),
-    executor: str = typer.Option("processes", "--executor", help="serial | processes | dask"),
-    scheduler: str | None = typer.Option(None, "--scheduler", help="address of a running dask scheduler"),
-    out: Path | None = typer.Option(None, "-o", "--out", help="ensemble directory (default runs/assess-<scenario name>)"),
+    workers: int | None = _workers_option(),
+    executor: str = _executor_option(),
+    scheduler: str | None = _scheduler_option(),
+    out: Path | None = _out_option(None, "ensemble directory (default runs/assess-<scenario name>)"),
     set_: list[str] | None = typer.Option(None, "--set", help="override a field: path=value, e.g. uncertainty.friction_band=0.3"),
     check: bool = typer.Option(False, "--check", help="exit 3 unless the ensemble passes"),
-    progress: bool = typer.Option(True, "--progress/--no-progress", help="show the cases-done bar"),
+    progress: bool = _progress_option("show the cases-done bar (on a terminal)"),
 ):
     """Run an ensemble of drops over what nobody controls (\\[uncertainty]: phases, friction) and
     report every check as median, P95 [CI], worst and P(exceed) [CI], with the ensemble verdict.
@@ -509,8 +531,8 @@ def assess(
 def verify(
     scenario: str = typer.Argument(DEFAULT_PRESET, help="preset name or scenario TOML file"),
     set_: list[str] | None = typer.Option(None, "--set", help="override a field: path=value, e.g. drop.duration=0.2"),
-    workers: int | None = typer.Option(None, "--workers", help="processes (default: all cores)"),
-    executor: str = typer.Option("processes", "--executor", help="serial | processes | dask"),
+    workers: int | None = _workers_option(),
+    executor: str = _executor_option(),
     json_out: Path | None = typer.Option(None, "--json", help="also write the comparison to this file"),
     check: bool = typer.Option(False, "--check", help="exit 3 when the accuracy claim is missed"),
 ):
@@ -586,10 +608,12 @@ def _verify_table(result: dict) -> Table:
 @app.command()
 @_user_errors
 def paper(
-    out: Path = typer.Option(Path("runs/paper"), "--out", help="study directory"),
-    executor: str = typer.Option("processes", "--executor", help="serial | processes | dask"),
+    out: Path = _out_option(Path("runs/paper"), "study directory"),
+    executor: str = _executor_option(),
     resume: bool = typer.Option(False, "--resume", help="continue an interrupted paper study"),
     quick: bool = typer.Option(False, "--quick", help="a reduced grid (for a quick look)"),
+    workers: int | None = _workers_option(),
+    progress: bool = _progress_option("show the cases-done bar (on a terminal)"),
 ):
     """Reproduce the seed paper's study (Tables 2–4 × eccentric angles) and its comparison table."""
     from .inputfiles import check_output_dir
@@ -598,7 +622,8 @@ def paper(
     check_output_dir(out, "--out")
     with _resumable(f"the finished cases are kept in {out}; `rotordrop paper --out {out} --resume"
                     f"{' --quick' if quick else ''}` runs the rest"):
-        path = Path(run_paper(out, executor=executor, resume=resume, quick=quick))
+        path = Path(run_paper(out, executor=executor, resume=resume, quick=quick, workers=workers,
+                              progress=progress))
     console.print(_comparison_table(path))
     console.print(f"paper study written to [bold]{escape(str(path))}[/]: every number and trend in "
                   f"{escape(str(path / 'comparison.md'))}, the figures in {escape(str(path / 'figures'))}",

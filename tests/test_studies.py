@@ -111,6 +111,23 @@ def test_bad_study_files_name_the_field(data, field):
     assert field in e.value.field
 
 
+@pytest.mark.parametrize("data, says", [
+    ({"study": {"name": "x", "axes": [{"path": "a", "values": [1]}]}},
+     "allowed here: name, base, mode, description, samples, seed, keep_results, set; [[axis]] and "
+     "[[random]] are tables of their own, after [study]"),
+    ({"study": {"name": "x"}, "axes": [{"path": "a", "values": [1]}]},
+     "allowed here: study, axis, random; did you mean 'axis'?"),
+    ({"study": {"name": "x"}, "axis": [{"path": "a", "valus": [1]}]}, "did you mean 'values'?"),
+    ({"study": {"name": "x", "colour": 1}, "axis": [{"path": "a", "values": [1]}]}, "allowed here: name,"),
+])
+def test_an_unknown_key_in_a_study_file_gets_what_is_allowed_there(data, says):
+    """Not pydantic's bare "Extra inputs are not permitted": the keys that table takes, the one
+    most likely meant, and where the axes go when they were put inside [study]."""
+    with pytest.raises(InputError) as e:
+        study_from_dict(data)
+    assert "unknown key" in e.value.allowed and says in e.value.allowed
+
+
 def test_unknown_scenario_path_fails_before_launch(tmp_path):
     pytest.importorskip("rotordrop.scenario").load_scenario  # noqa: B018
     from rotordrop.scenario import load_scenario

@@ -27,7 +27,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from ..errors import InputError
+from ..errors import InputError, did_you_mean
 from ..inputfiles import read_toml
 
 __all__ = ["Study", "Case", "Axis", "load_study", "study_from_dict", "expand_cases"]
@@ -288,8 +288,22 @@ def _pydantic_to_input_error(exc: ValidationError, where: str) -> InputError:
     loc = ""
     for part in err.get("loc", ()):
         loc += f"[{part}]" if isinstance(part, int) else (f".{part}" if loc else str(part))
-    return InputError(f"{where}: {loc}" if loc else where, err.get("input"),
-                      err.get("msg", "invalid").removeprefix("Value error, "))
+    allowed = (_unknown_key(err["loc"], err.get("input")) if err["type"] == "extra_forbidden"
+               else err.get("msg", "invalid").removeprefix("Value error, "))
+    return InputError(f"{where}: {loc}" if loc else where, err.get("input"), allowed)
+
+
+def _unknown_key(loc: tuple, value) -> str:
+    """What an unknown key's table takes instead, the key most likely meant, and where the axes
+    go if a list of tables (`[[study.axes]]`) was put inside [study]."""
+    key = str(loc[-1])
+    table = {(): StudyFile, ("study",): StudyHeader, ("axis",): AxisSpec, ("random",): RandomSpec}.get(
+        tuple(p for p in loc[:-1] if not isinstance(p, int)))
+    allowed = list(table.model_fields) if table else []
+    hint = did_you_mean(key, allowed)
+    if table is StudyHeader and isinstance(value, list):
+        hint = "; [[axis]] and [[random]] are tables of their own, after [study] (docs/studies.md)"
+    return "unknown key" + (f"; allowed here: {', '.join(allowed)}" if allowed else "") + hint
 
 
 def study_from_dict(data: dict, *, source_text: str = "", source_path: Path | None = None,

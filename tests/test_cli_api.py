@@ -187,6 +187,26 @@ def test_every_option_has_help():
     assert missing == []
 
 
+def test_no_help_text_loses_a_bracketed_word_to_rich_markup():
+    """`--help` renders its texts as rich markup, where a bare "[catalogue]" is a style tag and
+    vanishes ("also the bearings of this scenario's" and nothing after it): each must be
+    written "\\[catalogue]"."""
+    import typer.main
+    from rich.text import Text
+
+    command = typer.main.get_command(app)
+    texts = [(name, sub.help or "") for name, sub in command.commands.items()]
+    texts += [
+        (f"{name} {p.name}", getattr(p, "help", None) or "")
+        for name, sub in command.commands.items()
+        for p in sub.params
+    ]
+    lost = [
+        where for where, text in texts if Text.from_markup(text).plain != text.replace("\\[", "[")
+    ]
+    assert lost == []
+
+
 def test_the_commands_that_run_drops_take_the_same_options():
     """-o/--out, --progress/--no-progress and --workers read alike wherever they apply: `sweep
     -o DIR` failed with "No such option: -o" where `run -o DIR` worked."""

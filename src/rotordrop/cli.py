@@ -325,7 +325,7 @@ def bearing(
     axial: str = typer.Option("0", "--axial", help="axial load pushing the inner ring down: N, or with a unit ('441 N', '2 kN')"),
     radial: str = typer.Option("0", "--radial", help="radial load: N, or with a unit ('1.2 kN')"),
     pair: bool = typer.Option(False, "--pair", help="a face-to-face pair instead of one bearing"),
-    scenario: str | None = typer.Option(None, "--scenario", help="also the bearings of this scenario's [catalogue]"),
+    scenario: str | None = typer.Option(None, "--scenario", help="also the bearings of this scenario's \\[catalogue]"),
 ):
     """The bearing calculator: ball loads, contact angles, Hertz pressure, stiffness."""
     from .bearings.calculator import calculate, format_table
@@ -349,7 +349,7 @@ def _own_bearings(scenario: str | None) -> dict:
 @app.command()
 @_user_errors
 def bearings(
-    scenario: str | None = typer.Option(None, "--scenario", help="also the bearings of this scenario's [catalogue]"),
+    scenario: str | None = typer.Option(None, "--scenario", help="also the bearings of this scenario's \\[catalogue]"),
 ):
     """List the bearing catalogue: name, bore x outside x width, contact angle, balls, ratings."""
     import math

@@ -52,6 +52,7 @@ def _executor_option():
 def _scheduler_option():
     return typer.Option(None, "--scheduler", help="address of a running dask scheduler")
 
+
 #: set by `main` (the console script): this process is the command's own and ends with it
 _OWN_PROCESS = False
 

@@ -292,4 +292,3 @@ def get_bearing(name: str, own: Mapping[str, BearingData] | None = None) -> Bear
         raise InputError("bearing", name, "known bearings: " + ", ".join(cat)
                          + ("" if own else "; a scenario adds its own in [catalogue] (docs/bearings.md §3.1)")
                          + did_you_mean(name, cat)) from None
-

@@ -329,3 +329,47 @@ def test_the_scenario_table_counts_changed_inputs_not_its_labels():
 
     toml_text = load_scenario("Pang2023", {"rotor.mass": 40}).to_toml()
     assert _scenario(toml_text, "Pang2023")["changed"] == ["rotor.mass"]
+
+
+def _omitting_runner(base, overrides, case_dir=None):
+    """FakeRunner's metrics plus a list one, as a summary's `metrics_omitted`."""
+    from rotordrop.testing import FakeRunner
+
+    metrics = FakeRunner()(base, overrides, case_dir)
+    slow = overrides["drop.speed"] == "60 rpm"
+    return {**metrics, "metrics_omitted": ["orbit_major_upper_m", "whirl_upper"] if slow else []}
+
+
+def test_study_report_shows_a_list_metric_as_its_items(tmp_path):
+    """A list (a summary's `metrics_omitted`) is JSON text in study.nc, marked so; the case
+    table shows its items, or — for none, not "[]" in every row."""
+    from rotordrop.studies import open_study, run_study
+    from rotordrop.studies.storage import JSON_LIST
+
+    study = tmp_path / "study.toml"
+    study.write_text(
+        '[study]\nname = "speeds"\nbase = "Pang2023"\nmode = "zip"\n'
+        '[[axis]]\npath = "drop.speed"\nvalues = ["30 rpm", "60 rpm"]\n',
+        encoding="utf-8",
+    )
+    out = run_study(
+        study, tmp_path / "out", executor="serial", progress=False, runner=_omitting_runner
+    )
+    ds = open_study(out)
+    assert ds["metrics_omitted"].attrs["comment"] == JSON_LIST
+    assert json.loads(str(ds["metrics_omitted"].values[1])) == [
+        "orbit_major_upper_m",
+        "whirl_upper",
+    ]
+    text = write_report(out).read_text(encoding="utf-8")
+    table = text[text.index('<div class="table-scroll">') :]
+    header = table[: table.index("</thead>")]
+    heads = [
+        re.sub(r"<[^>]+>", "", h) for h in re.findall(r"<th[^>]*>(.*?)</th>", header, flags=re.S)
+    ]
+    column = next(i for i, h in enumerate(heads) if h.startswith("metrics omitted"))
+    rows = re.findall(r"<tr[^>]*>(.*?)</tr>", table[table.index("<tbody>") :], flags=re.S)
+    cells = [
+        re.findall(r"<td[^>]*>(.*?)</td>", row, flags=re.S)[column].strip() for row in rows[:2]
+    ]
+    assert cells == ["—", "orbit_major_upper_m, whirl_upper"]

@@ -14,6 +14,7 @@ import xarray as xr
 from rotordrop.analysis import metrics as analysis_metrics
 from rotordrop.assess.verdict import verdict_line
 from rotordrop.display import number_warnings, stopped_label, title
+from rotordrop.studies.storage import JSON_LIST
 from rotordrop.units_display import (
     canonical_key,
     display_unit,
@@ -502,6 +503,10 @@ def _study_table(ds: xr.Dataset, axes: list[str]) -> dict:
         if numeric and "flag_meanings" in var.attrs:  # a yes/no metric stored as 0/1
             values = [None if np.isnan(v) else bool(v) for v in values]
             numeric = False
+        if var.attrs.get("comment") == JSON_LIST:  # its items, or — for none
+            values = [
+                ", ".join(map(str, json.loads(v))) or "—" if v else "" for v in map(str, values)
+            ]
         unit = (var.attrs.get("units") or metric_unit(name)) if numeric else ""
         finite = [abs(float(v)) for v in values if numeric and np.isfinite(v)]
         shown, factor, offset = display_unit(unit, max(finite, default=0.0))

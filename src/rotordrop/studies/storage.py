@@ -47,16 +47,22 @@ _SUFFIX_UNITS = [
 ]
 
 
-def flatten_metrics(metrics: dict, prefix: str = "") -> dict:
+#: the `comment` of a study.nc variable that holds a list per case as JSON text
+JSON_LIST = "a JSON list per case"
+
+
+def flatten_metrics(metrics: dict, prefix: str = "", lists: set | None = None) -> dict:
     """Nested dicts become dotted keys: {"peak_radial_force_N": {"upper": 1}} ->
-    {"peak_radial_force_N.upper": 1}. Lists become JSON text."""
+    {"peak_radial_force_N.upper": 1}. Lists become JSON text (their keys added to `lists`)."""
     out = {}
     for k, v in (metrics or {}).items():
         key = f"{prefix}{k}"
         if isinstance(v, dict):
-            out.update(flatten_metrics(v, key + "."))
+            out.update(flatten_metrics(v, key + ".", lists))
         elif isinstance(v, (list, tuple)):
             out[key] = json.dumps(to_jsonable(v))
+            if lists is not None:
+                lists.add(key)
         else:
             out[key] = v
     return out
@@ -117,7 +123,8 @@ def build_dataset(study: Study, records: dict[int, dict]) -> xr.Dataset:
     """The study dataset: one dimension per axis (grid) or `case` (zip / random)."""
     dims, shape = study.dims, study.shape
     n = len(study.cases)
-    flat = {i: flatten_metrics(r.get("metrics") or {}) for i, r in records.items()
+    lists: set[str] = set()
+    flat = {i: flatten_metrics(r.get("metrics") or {}, lists=lists) for i, r in records.items()
             if r.get("status") == "ok"}
     keys: list[str] = []
     for m in flat.values():
@@ -168,6 +175,8 @@ def build_dataset(study: Study, records: dict[int, dict]) -> xr.Dataset:
             attrs["units"] = unit
         if _is_flag(k, flat.values()):  # CF flags: a yes/no metric stored as 0/1 (NaN: none)
             attrs.update(flag_values=np.array([0.0, 1.0]), flag_meanings="no yes")
+        if k in lists:
+            attrs["comment"] = JSON_LIST
         data_vars[k] = (dims, arr, attrs)
 
     coords = {}

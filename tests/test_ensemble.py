@@ -163,6 +163,30 @@ def test_fake_ensemble_recovers_the_known_probabilities(tmp_path):
     assert (out / "ensemble_margins.png").stat().st_size > 10_000
 
 
+def test_the_html_report_of_an_ensemble_leads_with_its_verdict_and_spread(tmp_path):
+    """`rotordrop report` on an `assess` directory: the ensemble's verdict line and the spread
+    table (every check and metric, as `assess` prints them) before the cases, not only the
+    study's generic case table."""
+    import re
+
+    from rotordrop.assess.ensemble import spread_rows, verdict_text
+    from rotordrop.report.html import write_report
+
+    out, rep = run_ensemble(
+        "Pang2023", {}, tmp_path / "e", samples=20, executor="serial", progress=False, runner=FAKE
+    )
+    page = write_report(out).read_text(encoding="utf-8")
+    assert "<title>rotordrop ensemble: " in page
+    box = page[page.index('id="ensemble"') : page.index('id="study-main"')]
+    assert 'class="verdict fail"' in page and verdict_text(rep) in box
+    head, rows = spread_rows(rep)
+    assert head[0] == "criterion" and len(rows) == len(rep["checks"]) + len(rep["metrics"])
+    cells = [
+        re.findall(r"<td[^>]*>(.*?)</td>", r) for r in re.findall(r"<tr>(.*?)</tr>", box, re.S)
+    ]
+    assert [c for c in cells if c] == rows  # the same cells as the terminal's table
+
+
 def test_a_failed_drop_counts_as_an_exceedance(tmp_path):
     study_runner = FakeRunner(
         assessment=True, write_files=False, fail_if=("rotor.unbalance.phase", repr(_first_phase()))

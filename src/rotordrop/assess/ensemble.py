@@ -430,16 +430,11 @@ def _row_format(unit: str, values) -> tuple:
     return (lambda x: format_number(x, unit, factor, offset, digits=4)), name
 
 
-def spread_table(report: dict):
-    """A rich Table: criterion, bearing, median, P95 [CI], worst, limit, P(exceed) [CI]."""
-    from rich.table import Table
-
+def spread_rows(report: dict) -> tuple[list[str], list[list[str]]]:
+    """The spread table as text, its header and one row per check then per metric: criterion,
+    bearing, median, P95 [CI], worst, limit, unit, P(exceed) [CI] (`assess` and the report)."""
     conf = f"{report['confidence']:.0%}"
-    table = Table(
-        title=f"{report['scenario']}: {report['samples']} drops "
-        f"({report['cases_failed']} failed; intervals {conf})"
-    )
-    for col in (
+    head = [
         "criterion",
         "bearing",
         "median",
@@ -448,20 +443,42 @@ def spread_table(report: dict):
         "limit",
         "unit",
         f"P(exceed) [{conf} CI]",
-    ):
+    ]
+    rows = []
+    for c in report["checks"]:
+        plo, phi = c["p_exceed_ci"]
+        rows.append(
+            [
+                c["criterion"],
+                c["bearing"] or "—",
+                *_spread_cells(c, c["unit"], with_limit=True),
+                f"{c['p_exceed']:.3f} [{plo:.3f}, {phi:.3f}]",
+            ]
+        )
+    for m in report["metrics"]:
+        rows.append([*_metric_words(m["metric"]), *_spread_cells(m, _metric_unit(m["metric"])), ""])
+    return head, rows
+
+
+def spread_title(report: dict) -> str:
+    return (
+        f"{report['scenario']}: {report['samples']} drops ({report['cases_failed']} failed; "
+        f"intervals {report['confidence']:.0%})"
+    )
+
+
+def spread_table(report: dict):
+    """`spread_rows` as a rich Table."""
+    from rich.table import Table
+
+    head, rows = spread_rows(report)
+    table = Table(title=spread_title(report))
+    for col in head:
         table.add_column(
             col, justify="left" if col in ("criterion", "bearing", "unit") else "right"
         )
-    for c in report["checks"]:
-        plo, phi = c["p_exceed_ci"]
-        table.add_row(
-            c["criterion"],
-            c["bearing"] or "—",
-            *_spread_cells(c, c["unit"], with_limit=True),
-            f"{c['p_exceed']:.3f} [{plo:.3f}, {phi:.3f}]",
-        )
-    for m in report["metrics"]:
-        table.add_row(*_metric_words(m["metric"]), *_spread_cells(m, _metric_unit(m["metric"])), "")
+    for row in rows:
+        table.add_row(*row)
     return table
 
 
@@ -476,8 +493,10 @@ def _metric_words(key: str) -> tuple[str, str]:
 
 
 def _spread_cells(row: dict, unit: str, with_limit: bool = False) -> list[str]:
-    """Median, P95 [CI], worst, limit and unit cells of one row, in one engineering unit."""
+    """Median, P95 [CI], worst, limit and unit cells of one row, in one engineering unit. An
+    unbounded end of the interval, null in ensemble.json, reads −∞ / ∞ as it does in memory."""
     lo, hi = row["p95_ci"]
+    lo, hi = -math.inf if lo is None else lo, math.inf if hi is None else hi
     limit = row["limit"] if with_limit else None
     show, name = _row_format(unit, [row["median"], row["p95"], lo, hi, row["worst"], limit])
     return [

@@ -383,9 +383,12 @@ def study_context(directory: Path) -> dict:
         studies.append(_study(sub, f"Study {sub.parent.name}", sub.parent.name))
     name = next((s["name"] for s in studies if s.get("name")), None) if len(studies) == 1 else None
     paper = comparison.is_file() and len(studies) > 1
+    ensemble = _ensemble(directory)
+    kind = "paper study" if paper else "ensemble" if ensemble else "study"
     return {
-        "title": f"rotordrop {'paper study' if paper else 'study'}: {name or directory.resolve().name}",
-        "kind": "paper study" if paper else "study",
+        "title": f"rotordrop {kind}: {name or directory.resolve().name}",
+        "kind": kind,
+        "ensemble": ensemble,
         "comparison": render_markdown(comparison.read_text(encoding="utf-8"))
         if comparison.is_file()
         else None,
@@ -393,6 +396,30 @@ def study_context(directory: Path) -> dict:
         "figure_items": figure_items(directory),
         "interactive": any(s.get("plots") for s in studies),
     }
+
+
+def _ensemble(directory: Path) -> dict | None:
+    """An `assess` directory's verdict and spread table (ensemble.json), as `assess` prints
+    them; None where there is none."""
+    from rotordrop.assess.ensemble import ENSEMBLE_FILE, spread_rows, spread_title, verdict_text
+
+    path = directory / ENSEMBLE_FILE
+    if not path.is_file():
+        return None
+    report = read_json(path)
+    try:
+        head, rows = spread_rows(report)
+        judged = report["governing"] is not None
+        return {
+            "error": None,
+            "title": spread_title(report),
+            "line": verdict_text(report),
+            "head": head,
+            "rows": rows,
+            "state": ("pass" if report["passed"] else "fail") if judged else "none",
+        }
+    except (KeyError, TypeError, ValueError) as exc:  # a damaged file should not stop the report
+        return {"error": f"{ENSEMBLE_FILE} could not be read: {exc!r}"}
 
 
 def _study(path: Path, heading: str, anchor: str) -> dict:

@@ -350,3 +350,20 @@ def test_progress_line_keeps_its_counts_and_times_whole_on_80_columns(monkeypatc
     line = console.export_text().strip().splitlines()[-1]
     assert line.startswith("Pang2023-table4-clearance-quick ")
     assert re.search(r" 4/4 1 failed • \d:\d\d:\d\d elapsed • \d:\d\d:\d\d left$", line), line
+
+
+EXAMPLES = Path(__file__).parents[1] / "examples"
+
+
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.name)
+def test_every_example_file_loads_as_what_it_is(path):
+    """The shipped examples keep up with the schema: each study's cases (every axis value)
+    and each scenario load as `sweep` and `run` would load them, before anything runs."""
+    from rotordrop.scenario import load_scenario
+    from rotordrop.studies.run import validate_study
+
+    if "[study]" in path.read_text(encoding="utf-8"):
+        study = load_study(path)
+        assert study.cases and validate_study(study) is not None
+    else:
+        assert load_scenario(str(path)).name

@@ -87,6 +87,8 @@ def test_verdict_box_renders_the_assessment(tmp_path):
             Check("hertz_pressure_inner", "lower", 5.3e9, 4.2e9, "Pa"),
             Check("peak_axial_force", "upper", 2795.0, 5000.0, "N"),
             Check("drops_to_l10", "upper", 2.56e9, 10.0, "", sense="min"),
+            Check("whirl_runaway", "lower", 1.0, 0.0, "1"),
+            Check("whirl_runaway", "upper", 0.0, 0.0, "1"),
         ]
     )
     summary = {"ok": True, "assessment": block}
@@ -98,6 +100,10 @@ def test_verdict_box_renders_the_assessment(tmp_path):
     assert "2.79 kN" in box and "≤ 5 kN" in box and "+44.1 %" in box
     assert ">+2.6e10 %<" in box  # a wide margin with an exponent, not "+25599999900.0 %"
     assert box.count("(governing)") == 1
+    # a flag that must stay 0 reads yes / no against "= no", not "1 ≤ 0"
+    flags = re.findall(r"whirl runaway.*?</tr>", box, flags=re.S)
+    assert len(flags) == 2 and all(">= no<" in f and "≤ 0" not in f for f in flags)
+    assert ">yes<" in flags[0] and ">no<" in flags[1]  # lower fails (governing), upper passes
 
 
 def test_run_report_title_names_the_overrides(tmp_path):

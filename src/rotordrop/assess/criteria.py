@@ -42,6 +42,14 @@ class Check:
         return {**asdict(self), "margin": self.margin, "passed": self.passed}
 
 
+def is_flag(check: dict) -> bool:
+    """Whether a check (as its dict) is a flag that must stay 0, such as whirl_runaway: unit 1,
+    limit 0, a maximum. Its value reads yes / no."""
+    return (
+        check.get("unit") == "1" and check.get("limit") == 0 and check.get("sense", "max") == "max"
+    )
+
+
 def governing(checks: list[Check]) -> list[Check]:
     """The checks ordered worst first: failures before passes, smallest margin first (an unknown
     value counts as a failure)."""

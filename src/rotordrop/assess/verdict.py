@@ -7,7 +7,7 @@ import math
 
 from ..units_display import display_unit, format_number
 from . import damage, stress, thermal, wear, whirl
-from .criteria import Check, governing
+from .criteria import Check, governing, is_flag
 
 __all__ = [
     "MODULES",
@@ -109,7 +109,7 @@ def verdict_line(assessment: dict) -> str:
     if g is None:
         return "FAIL: nothing was checked"
     where = f" ({g['bearing']})" if g.get("bearing") else ""
-    if g["unit"] == "1" and g["limit"] == 0 and g["sense"] == "max":  # a flag that must stay 0
+    if is_flag(g):
         return f"FAIL: {g['criterion']}{where}"
     size = max(
         (abs(v) for v in (g["value"], g["limit"]) if v is not None and math.isfinite(v)),

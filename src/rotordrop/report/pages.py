@@ -12,6 +12,7 @@ import numpy as np
 import xarray as xr
 
 from rotordrop.analysis import metrics as analysis_metrics
+from rotordrop.assess.criteria import is_flag
 from rotordrop.assess.verdict import verdict_line
 from rotordrop.display import number_warnings, stopped_label, title
 from rotordrop.studies.storage import JSON_LIST
@@ -195,12 +196,13 @@ def _check_row(check: dict, governing: bool) -> dict:
         return f"{number} {shown}".strip()
 
     margin = check.get("margin")
+    flag = is_flag(check)  # yes / no against "= no", not "1 ≤ 0"
     return {
         "criterion": str(check.get("criterion", "")).replace("_", " "),
         "bearing": check.get("bearing") or "—",
-        "value": text(value),
-        "limit": text(limit),
-        "sense": "≥" if check.get("sense") == "min" else "≤",
+        "value": format_number(bool(value), "") if flag and value is not None else text(value),
+        "limit": "no" if flag else text(limit),
+        "sense": "=" if flag else "≥" if check.get("sense") == "min" else "≤",
         "margin": _margin_text(margin),
         "passed": bool(check.get("passed")),
         "governing": governing,

@@ -179,6 +179,8 @@ CLI_CELLS = [
     (["show", "--set", "drop.stop_speed=30000 rpm"], "below drop.speed"),
     (["run", "--set", "solver.max_step=1e-12"], "solver.max_step = 1e-12"),
     (["run", "--set", "rotor.mass=1e-6"], "rotor.mass = 1e-06"),
+    (["show", "--set", "=45 kg"], "--set = '=45 kg': no field path before '='"),
+    (["show", "--set", "rotor..mass=45"], "rotor..mass = 45: an empty name in the dotted path"),
 ]
 
 

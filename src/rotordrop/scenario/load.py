@@ -145,6 +145,8 @@ def parse_override(text: str) -> tuple[str, Any]:
         raise InputError("--set", text, "expected path=value, e.g. rotor.mass='50 kg'")
     path, raw = text.split("=", 1)
     path, raw = path.strip(), raw.strip()
+    if not path:
+        raise InputError("--set", text, "no field path before '='; expected path=value, e.g. rotor.mass='50 kg'")
     try:
         value = tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:
@@ -163,7 +165,7 @@ def _did_you_mean(path: str) -> str:
 def _set_path(data: dict, path: str, value) -> None:
     keys = path.split(".")
     if not all(keys):
-        raise InputError(path, value, "a dotted path such as rotor.mass")
+        raise InputError(path, value, "an empty name in the dotted path; expected e.g. rotor.mass")
     node = data
     model: type[BaseModel] | None = Scenario
     for i, key in enumerate(keys):

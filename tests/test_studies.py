@@ -140,6 +140,40 @@ def test_unknown_scenario_path_fails_before_launch(tmp_path):
     assert not (out / "cases.jsonl").exists()
 
 
+RANDOM_OUT_OF_RANGE = """
+[study]
+name = "mc"
+base = "Pang2023"
+mode = "random"
+samples = 4
+seed = 1
+
+[[random]]
+path = "upper.friction.axial.mu_dynamic"
+distribution = "normal"
+parameters = { mean = 0.1, std = 0.2 }
+"""
+
+
+@pytest.mark.parametrize("text, says", [
+    # a draw out of the field's range: the file, the draw and what to change, before anything runs
+    (RANDOM_OUT_OF_RANGE, ["s.toml: upper.friction.axial.mu_dynamic = -0.16", "must be at least 0",
+                           "sample 4 of 4 drawn by [[random]] upper.friction.axial.mu_dynamic",
+                           "narrow the distribution"]),
+    # a grid value out of range: the file and the axis value
+    (GRID.replace('"45 kg"', '"-45 kg"'), ["s.toml: rotor.mass = '-45 kg'", "value 3 of 3 of [[axis]] rotor.mass"]),
+])
+def test_a_case_out_of_range_names_the_file_and_the_case(tmp_path, text, says):
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    out = tmp_path / "out"
+    with pytest.raises(InputError) as info:
+        run_study(p, out, executor="serial", progress=False, runner=FakeRunner(), validate=True)
+    for part in says:
+        assert part in str(info.value)
+    assert not (out / "cases.jsonl").exists()
+
+
 # ------------------------------------------------------------------ running and storage
 
 

@@ -20,39 +20,51 @@ _MAX_PROBES = 64
 _DATASET_EVERY_S = 1.0  # rewrite study.nc at most this often (cases.jsonl is written every case)
 
 
-def _probe_cases(study: Study) -> list[dict]:
-    """The first case, then every value of every axis once: enough to meet every key and value."""
+def _probe_cases(study: Study) -> list[tuple[str, dict]]:
+    """The first case, then every value of every axis once: enough to meet every key and value.
+    Each probe comes with the words that say where it came from, for an error message."""
     if not study.cases:
         return []
     first = study.cases[0]
-    probes = [first.overrides]
+    probes = [("case 1", first.overrides)]
     seen = {tuple(sorted((k, str(v)) for k, v in first.overrides.items()))}
     for a in study.axes:
-        for v in a.values:
+        for i, v in enumerate(a.values):
             ov = dict(first.overrides)
             ov[a.path] = v
             key = tuple(sorted((k, str(x)) for k, x in ov.items()))
             if key not in seen:
                 seen.add(key)
-                probes.append(ov)
+                probes.append((_origin(study, a.path, i, len(a.values)), ov))
             if len(probes) >= _MAX_PROBES:
                 return probes
     return probes
 
 
+def _origin(study: Study, path: str, i: int, n: int) -> str:
+    if study.mode == "random":
+        return (f"sample {i + 1} of {n} drawn by [[random]] {path}; every draw must be in range: "
+                "narrow the distribution, or take one that stays in it (uniform, lognormal)")
+    return f"value {i + 1} of {n} of [[axis]] {path}"
+
+
 def validate_study(study: Study) -> str | None:
     """Load the scenario of the first case (and of every axis value) before anything runs.
 
-    Raises InputError at once on an unknown path or a bad value. Returns the resolved base
-    scenario as TOML text (None if it cannot be rendered), or None, doing nothing, if the
-    scenario layer is not importable.
+    Raises InputError at once on an unknown path or a bad value, naming the study file and the
+    case or axis value it came from. Returns the resolved base scenario as TOML text (None if it
+    cannot be rendered), or None, doing nothing, if the scenario layer is not importable.
     """
     try:
         from ..scenario import load_scenario
     except ImportError:
         return None
-    for ov in _probe_cases(study):
-        load_scenario(study.base, ov)
+    where = f"{study.source_path.name}: " if study.source_path is not None else ""
+    for origin, ov in _probe_cases(study):
+        try:
+            load_scenario(study.base, ov)
+        except InputError as e:
+            raise InputError(f"{where}{e.field}", e.value, f"{e.allowed} ({origin})") from None
     try:
         sc = load_scenario(study.base)
         return sc.to_toml() if hasattr(sc, "to_toml") else None

@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -393,6 +394,13 @@ def test_api_names(short_result):
     sc = rd.load_scenario("Pang2023", {"drop.speed": "25000 rpm"})
     assert sc.overrides == {"drop.speed": "25000 rpm"} and "overrides" not in sc.to_toml()
     assert callable(rd.simulate) and callable(rd.run_study)
+    # overrides that are no mapping of dotted paths are named, not an AttributeError
+    for bad, says in (
+        ([("rotor.mass", 45)], "overrides = [('rotor.mass', 45)]: a mapping"),
+        ({("rotor", "mass"): 45}, "overrides key = ('rotor', 'mass'): a dotted field path"),
+    ):
+        with pytest.raises(InputError, match=re.escape(says)):
+            rd.load_scenario("Pang2023", bad)
     assert isinstance(short_result, rd.Result)
 
 
@@ -414,6 +422,8 @@ def test_plot_returns_figures_and_writes_only_when_asked(short_result, tmp_path,
     assert [p.name for p in (tmp_path / "figs").iterdir()] == ["forces.png"]
     with pytest.raises(InputError, match="plot = 'nope'.*orbit"):
         short_result.plot("nope")
+    with pytest.raises(InputError, match="plot = 'Orbt'.*did you mean 'orbit'"):
+        short_result.plot("Orbt")
 
 
 def test_the_tour_notebook_is_committed_without_outputs():

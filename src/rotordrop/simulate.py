@@ -20,7 +20,7 @@ from .assess import thermal, verdict
 from .assess.thermal import HeatNetwork
 from .display import overrides_text, summary_html, title, verdict_text
 from .display import warnings as display_warnings
-from .errors import InputError, Interrupted, OutputError, SolverError
+from .errors import InputError, Interrupted, OutputError, SolverError, did_you_mean
 from .fsutil import (
     atomic_write_bytes,
     atomic_write_text,
@@ -86,7 +86,7 @@ class Result:
             thin = thin_for_figures(self.dataset)
             return {n: draw(fn, self.dataset, thin) for n, fn in plots.items()}
         if name not in plots:
-            raise InputError("plot", name, "one of: " + ", ".join(plots))
+            raise InputError("plot", name, "one of: " + ", ".join(plots) + did_you_mean(name, plots))
         fig = draw(plots[name], self.dataset)
         if out_dir is not None:
             Path(out_dir).mkdir(parents=True, exist_ok=True)

@@ -276,6 +276,7 @@ def load_scenario(source="Pang2023", overrides: Mapping[str, Any] | None = None)
 
     Raises InputError naming the first invalid field, its value and what is allowed.
     """
+    _check_overrides(overrides)
     data = _read_source(source)
     for path, value in (overrides or {}).items():
         _set_path(data, path, value)
@@ -289,6 +290,16 @@ def load_scenario(source="Pang2023", overrides: Mapping[str, Any] | None = None)
     scenario._overrides = dict(overrides or {})
     _attach_bearings(scenario)
     return check_scenario(scenario)
+
+
+def _check_overrides(overrides) -> None:
+    if overrides is None:
+        return
+    if not isinstance(overrides, Mapping):
+        raise InputError("overrides", overrides, "a mapping of dotted field path to value, e.g. {'rotor.mass': '50 kg'}")
+    for path in overrides:
+        if not isinstance(path, str):
+            raise InputError("overrides key", path, "a dotted field path such as 'rotor.mass'")
 
 
 def _attach_bearings(sc: Scenario) -> None:

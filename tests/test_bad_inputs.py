@@ -179,6 +179,9 @@ CLI_CELLS = [
     (["show", "--set", "drop.stop_speed=30000 rpm"], "below drop.speed"),
     (["run", "--set", "solver.max_step=1e-12"], "solver.max_step = 1e-12"),
     (["run", "--set", "rotor.mass=1e-6"], "rotor.mass = 1e-06"),
+    (["bearing", "71913C", "--axial=-441"], "--axial = -441.0: expected a finite load >= 0 N"),
+    (["bearing", "61809", "--axial", "441"], "--axial = 441.0: 61809 is modelled as radial-only"),
+    (["bearing", "61809", "--pair"], "--pair = True: 61809 is a deep-groove bearing"),
     (["show", "--set", "=45 kg"], "--set = '=45 kg': no field path before '='"),
     (["show", "--set", "rotor..mass=45"], "rotor..mass = 45: an empty name in the dotted path"),
 ]
@@ -258,4 +261,4 @@ def test_fields_with_a_prefix_that_matches_nothing_is_an_input_error(prefix, hin
 @pytest.mark.parametrize("load", ["1e300", "nan", "-1", "inf"])
 def test_bearing_calculator_loads(load):
     res = runner.invoke(app, ["bearing", "71913C", "--axial", load])
-    assert res.exit_code == 2 and "axial_N" in res.output and len(res.output.strip().splitlines()) == 1
+    assert res.exit_code == 2 and "--axial = " in res.output and len(res.output.strip().splitlines()) == 1

@@ -332,8 +332,14 @@ def bearing(
     from .bearings.calculator import calculate, format_table
     from .bearings.catalogue import get_bearing
 
-    result = calculate(get_bearing(name, _own_bearings(scenario)), _load(axial, "--axial"),
-                       _load(radial, "--radial"), arrangement="pair" if pair else "single")
+    try:
+        result = calculate(get_bearing(name, _own_bearings(scenario)), _load(axial, "--axial"),
+                           _load(radial, "--radial"), arrangement="pair" if pair else "single")
+    except InputError as e:  # the calculator's arguments by the options that set them
+        flag = {"axial_N": "--axial", "radial_N": "--radial", "arrangement": "--pair"}.get(e.field)
+        if flag is None:
+            raise
+        raise InputError(flag, pair if flag == "--pair" else e.value, e.allowed) from None
     console.print(format_table(result))
 
 

@@ -379,3 +379,31 @@ def test_study_report_shows_a_list_metric_as_its_items(tmp_path):
         re.findall(r"<td[^>]*>(.*?)</td>", row, flags=re.S)[column].strip() for row in rows[:2]
     ]
     assert cells == ["—", "orbit_major_upper_m, whirl_upper"]
+
+
+@pytest.mark.parametrize(
+    "content, says",
+    [
+        (None, "no summary.json in this directory: "),
+        ("{", "summary.json could not be read (Expecting property name enclosed in double quotes"),
+        ("[]", "summary.json holds no JSON object: "),
+    ],
+)
+def test_a_missing_or_unreadable_summary_is_computed_from_results_nc(tmp_path, content, says):
+    import rotordrop as rd
+
+    result = rd.simulate("Pang2023-centric", overrides={"drop.duration": "0.005 s"})
+    result.save(tmp_path, figures=False)
+    path = tmp_path / "summary.json"
+    if content is None:
+        path.unlink()
+    else:
+        path.write_text(content)
+    text = write_report(tmp_path).read_text(encoding="utf-8")
+    assert says in text and "the summary below is computed from results.nc" in text
+    # the run's own numbers and verdict, not "written by an older rotordrop" or "no verdict"
+    assert "older rotordrop" not in text and "no verdict in this run" not in text
+    assert re.search(r"peak axial force</td><td class=\"num\">", text)
+    box = text[text.index('<section class="verdict') : text.index("</section>")]
+    assert 'class="verdict pass"' in box
+    assert box.count(">pass</td>") == len(result.summary["assessment"]["checks"])

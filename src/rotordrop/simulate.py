@@ -31,7 +31,7 @@ from .fsutil import (
 )
 from .output_registry import BY_NAME, OUTPUTS
 from .rundir import RESULTS, SUMMARY, RunDir
-from .scenario import Scenario, load_scenario
+from .scenario import Scenario, load_scenario, scenario_of_results
 from .solve import layout as L
 from .solve.integrate import Integration, integrate
 from .solve.kernel import energy_flows, observe
@@ -271,8 +271,6 @@ def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None
     known) for a stream target that cannot be written, SolverError (with `.partial`) if the
     integration fails; on Ctrl-C, Interrupted (a KeyboardInterrupt) with `.partial`, the Result
     up to it (a streamed run: its file as the interrupt left it, complete = 0)."""
-    from .analysis.status import summarize_run
-
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario, overrides)
     model = build_model(scenario)
@@ -289,8 +287,7 @@ def simulate(scenario: Scenario | str, *, progress: bool = False, overrides=None
     else:
         run = _integrate_streamed(model, bar, Path(stream_to))
         ds = open_results(stream_to)
-    summary = summarize_run(ds)
-    summary["assessment"] = _assessment(ds, scenario, summary)
+    summary = run_summary(ds, scenario)
     result = Result(ds, summary, model, streamed_to=None if stream_to is None else Path(stream_to))
     if interrupted is not None:
         interrupted.partial = result
@@ -306,6 +303,26 @@ def open_results(path) -> xr.Dataset:
     `Result.dataset` and the report read a file. Select by position (`isel`), or add the index
     where it is wanted: `ds.set_xindex("time")`."""
     return xr.open_dataset(path, engine="h5netcdf", create_default_indexes=False)
+
+
+def run_summary(ds: xr.Dataset, scenario: Scenario | None) -> dict:
+    """summary.json of a run: its status, its metrics and, given its scenario, the verdict."""
+    from .analysis.status import summarize_run
+
+    summary = summarize_run(ds)
+    if scenario is not None:
+        summary["assessment"] = _assessment(ds, scenario, summary)
+    return summary
+
+
+def summary_from_results(ds: xr.Dataset) -> dict:
+    """summary.json rebuilt from a run's results.nc (the report's, where summary.json is missing
+    or unreadable): the verdict too where the file's scenario (attr scenario_toml) still loads
+    and the file holds the verdict's variables."""
+    try:
+        return run_summary(ds, scenario_of_results(ds.attrs))
+    except (InputError, KeyError):  # an older file: its status and metrics, no verdict
+        return run_summary(ds, None)
 
 
 def _assessment(ds: xr.Dataset, scenario: Scenario, summary: dict) -> dict:

@@ -21,13 +21,13 @@ whole result read at once (tests/test_spindown.py).
 from __future__ import annotations
 
 import math
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
 from ..analysis.orbit import WHIRL_REGIMES
+from ..scenario import scenario_of_results
 from .figures import DPI, MM_PER_M, RPM_PER_RAD_S, _colour, _new_figure, _title
 from .reading import CHUNK_SAMPLES, read_chunks
 
@@ -72,13 +72,6 @@ def _regimes(block, scenario, b, clearance):
     )
 
 
-def _scenario_of(ds: xr.Dataset):
-    from ..scenario import load_scenario
-
-    toml = ds.attrs.get("scenario_toml")
-    return None if toml is None else load_scenario(tomllib.loads(str(toml)))
-
-
 def spindown_bins(ds: xr.Dataset, bins: int = N_BINS, chunk: int = CHUNK_SAMPLES) -> xr.Dataset:
     """The spin-down's series reduced to at most `bins` bins of whole samples (module
     docstring), reading `chunk` samples at a time. The whirl regime is the dataset's
@@ -88,7 +81,7 @@ def spindown_bins(ds: xr.Dataset, bins: int = N_BINS, chunk: int = CHUNK_SAMPLES
     per = max(1, math.ceil(n / bins))
     chunk = max(per, chunk - chunk % per)  # bins never straddle chunks
     stored = "whirl_regime" in ds.variables  # the verdict's: read it, do not classify again
-    scenario = None if stored else _scenario_of(ds)
+    scenario = None if stored else scenario_of_results(ds.attrs)
     margin = 0
     if scenario is not None:
         from ..assess.whirl import _window

@@ -72,14 +72,12 @@ KEY_METRICS = (
 
 
 def run_context(directory: Path, notes: list[str]) -> dict:
-    ds, status, results_note, computed = _read_results(directory)
-    path = directory / "summary.json"
-    summary = read_json(path) if path.is_file() else None
+    summary, why = _read_summary(directory / "summary.json")
+    ds, status, results_note, computed = _read_results(directory, summary is None)
     if summary is None:
         summary = computed if computed is not None else {}
-        notes = notes + [
-            "no summary.json in this directory: the summary below is computed from results.nc"
-        ]
+        how = "the summary below is computed from results.nc" if computed else "no summary to show"
+        notes = notes + [f"{why}: {how}"]
     attrs = dict(ds.attrs) if ds is not None else {}
     name = attrs.get("scenario_name") or (
         summary.get("scenario_name") if isinstance(summary, dict) else None
@@ -102,12 +100,25 @@ def run_context(directory: Path, notes: list[str]) -> dict:
     }
 
 
-def _read_results(directory: Path):
+def _read_summary(path: Path) -> tuple[dict | None, str | None]:
+    """(summary.json's contents, None), or (None, why not) where it is missing or unreadable."""
+    if not path.is_file():
+        return None, f"no {path.name} in this directory"
+    summary = read_json(path)
+    unreadable = f"{path.name} could not be read"
+    if not isinstance(summary, dict):
+        return None, f"{path.name} holds no JSON object"
+    if unreadable in summary:
+        return None, f"{unreadable} ({summary[unreadable]})"
+    return summary, None
+
+
+def _read_results(directory: Path, want_summary: bool):
     """(the variables the interactive figures need, run status, a note if unreadable, the
-    summary computed from the file when there is no summary.json)."""
-    from rotordrop.analysis.status import run_status, summarize_run
+    summary computed from the file if `want_summary`: no usable summary.json)."""
+    from rotordrop.analysis.status import run_status
     from rotordrop.plots.reading import thinned
-    from rotordrop.simulate import open_results
+    from rotordrop.simulate import open_results, summary_from_results
 
     results = directory / "results.nc"
     if not results.is_file():
@@ -115,7 +126,7 @@ def _read_results(directory: Path):
     try:
         with open_results(results) as ds:  # lazily, block by block: a run of any length
             status = run_status(ds)
-            computed = summarize_run(ds) if not (directory / "summary.json").is_file() else None
+            computed = summary_from_results(ds) if want_summary else None
             wanted = ("orbit_x", "orbit_y", "axial_force", "radial_force", "radial_clearance")
             return thinned(ds, MAX_INTERACTIVE_SAMPLES, wanted).load(), status, None, computed
     except (OSError, ValueError, KeyError) as exc:  # a damaged file should not stop the report

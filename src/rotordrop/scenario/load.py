@@ -292,6 +292,13 @@ def load_scenario(source="Pang2023", overrides: Mapping[str, Any] | None = None)
     return check_scenario(scenario)
 
 
+def scenario_of_results(attrs: Mapping) -> Scenario | None:
+    """The scenario a results file was run with, from its attrs (`scenario_toml`, the resolved
+    scenario in SI), or None where it holds none. Raises InputError if it no longer loads."""
+    toml = attrs.get("scenario_toml")
+    return None if toml is None else load_scenario(tomllib.loads(str(toml)))
+
+
 def _check_overrides(overrides) -> None:
     if overrides is None:
         return

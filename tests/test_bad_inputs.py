@@ -5,6 +5,7 @@ The matrix runs in-process through the loader; a handful of cells go through the
 """
 
 import math
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -167,6 +168,7 @@ def test_stream_bounds_the_memory_check():
 
 runner = CliRunner()
 
+ZIP_STUDY = Path(__file__).parents[1] / "examples" / "study_speed_zip.toml"
 CLI_CELLS = [
     (["show", "--set", "drop.speed=20 000 rpm"], "drop.speed = '20 000 rpm'"),
     (["show", "--set", "rotor.mass=45 55 kg"], "rotor.mass = '45 55 kg'"),
@@ -181,7 +183,10 @@ CLI_CELLS = [
     (["run", "--set", "rotor.mass=1e-6"], "rotor.mass = 1e-06"),
     (["bearing", "71913C", "--axial=-441"], "--axial = -441.0: expected a finite load >= 0 N"),
     (["bearing", "61809", "--axial", "441"], "--axial = 441.0: 61809 is modelled as radial-only"),
-    (["bearing", "61809", "--pair"], "--pair = True: 61809 is a deep-groove bearing"),
+    (["bearing", "61809", "--pair"], "--pair = 'pair': 61809 is a deep-groove bearing"),
+    (["sweep", str(ZIP_STUDY), "--workers", "0"], "--workers = 0: a positive integer"),
+    (["sweep", str(ZIP_STUDY), "--executor", "foo"], "--executor = 'foo': one of serial"),
+    (["assess", "--executor", "foo"], "--executor = 'foo': one of serial"),
     (["show", "--set", "=45 kg"], "--set = '=45 kg': no field path before '='"),
     (["show", "--set", "rotor..mass=45"], "rotor..mass = 45: an empty name in the dotted path"),
 ]
@@ -189,8 +194,8 @@ CLI_CELLS = [
 
 @pytest.mark.parametrize("args, text", CLI_CELLS)
 def test_cli_one_line_exit_2(args, text, tmp_path):
-    if args[0] == "run":
-        args = [*args, "--out", str(tmp_path / "out"), "--no-figures"]
+    if args[0] in ("run", "sweep", "assess"):  # nothing written outside tmp_path
+        args = [*args, "--out", str(tmp_path / "out")] + (["--no-figures"] if args[0] == "run" else [])
     res = runner.invoke(app, args)
     assert res.exit_code == 2, res.output
     lines = res.output.strip().splitlines()

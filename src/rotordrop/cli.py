@@ -77,6 +77,11 @@ def _loading():
             gc.enable()
 
 
+#: the Python arguments the commands' options set, named in an error as the user typed them
+OPTION_OF = {"executor": "--executor", "workers": "--workers", "scheduler": "--scheduler",
+             "axial_N": "--axial", "radial_N": "--radial", "arrangement": "--pair"}
+
+
 def _user_errors(fn):
     """Bad input: one clear line and exit status 2, no traceback."""
 
@@ -85,6 +90,8 @@ def _user_errors(fn):
         try:
             return fn(*args, **kwargs)
         except InputError as exc:
+            if exc.field in OPTION_OF:
+                exc = InputError(OPTION_OF[exc.field], exc.value, exc.allowed)
             # one line: no markup read into the message ("[study.set]"), no wrapping
             line = " ".join(str(exc).splitlines())
             err_console.print(f"[bold red]error:[/] {escape(line)}", highlight=False, soft_wrap=True)
@@ -332,14 +339,8 @@ def bearing(
     from .bearings.calculator import calculate, format_table
     from .bearings.catalogue import get_bearing
 
-    try:
-        result = calculate(get_bearing(name, _own_bearings(scenario)), _load(axial, "--axial"),
-                           _load(radial, "--radial"), arrangement="pair" if pair else "single")
-    except InputError as e:  # the calculator's arguments by the options that set them
-        flag = {"axial_N": "--axial", "radial_N": "--radial", "arrangement": "--pair"}.get(e.field)
-        if flag is None:
-            raise
-        raise InputError(flag, pair if flag == "--pair" else e.value, e.allowed) from None
+    result = calculate(get_bearing(name, _own_bearings(scenario)), _load(axial, "--axial"),
+                       _load(radial, "--radial"), arrangement="pair" if pair else "single")
     console.print(format_table(result))
 
 

@@ -225,15 +225,20 @@ def _dask(runner, tasks, workers, scheduler) -> Iterator[dict]:
             cluster.close()
 
 
-def execute(tasks: Sequence[Task], runner: Callable, executor: str = "processes", *,
-            workers: int | None = None, scheduler: str | None = None) -> Iterator[dict]:
-    """Yield the outcome of every task as it finishes."""
+def check_options(executor: str, workers: int | None, scheduler: str | None) -> None:
+    """InputError naming the first of the options that cannot run a study."""
     if executor not in EXECUTORS:
         raise InputError("executor", executor, f"one of {', '.join(EXECUTORS)}")
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise InputError("workers", workers, "a positive integer")
     if scheduler and executor != "dask":
         raise InputError("scheduler", scheduler, "only used with executor = 'dask'")
+
+
+def execute(tasks: Sequence[Task], runner: Callable, executor: str = "processes", *,
+            workers: int | None = None, scheduler: str | None = None) -> Iterator[dict]:
+    """Yield the outcome of every task as it finishes."""
+    check_options(executor, workers, scheduler)
     tasks = list(tasks)
     if executor == "serial":
         return _serial(runner, tasks)

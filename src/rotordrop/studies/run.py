@@ -8,7 +8,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..errors import InputError
-from .executors import EXECUTORS, Task, execute
+from .executors import Task, check_options, execute
 from .runner import atomic_write_text, run_case
 from .scheduler import check_scheduler
 from .spec import Study, load_study
@@ -149,8 +149,7 @@ def execute_study(study: Study, out_dir, *, executor: str = "processes", schedul
                   runner: Callable | None = None, validate: bool | None = None,
                   retry_failed: bool = False) -> Path:
     """Run an expanded Study into `out_dir` (see run_study)."""
-    if executor not in EXECUTORS:
-        raise InputError("executor", executor, f"one of {', '.join(EXECUTORS)}")
+    check_options(executor, workers, scheduler)  # before anything is written or shown
     if executor == "dask" and scheduler:
         check_scheduler(scheduler)
     runner = run_case if runner is None else runner

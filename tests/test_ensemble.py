@@ -385,4 +385,7 @@ def test_spread_table_shows_the_cli_units():
     cells = next(t for t in text.splitlines() if "peak radial force" in t).split("│")
     assert [c.strip() for c in cells[1:3]] == ["peak radial force", "lower"]
     assert "9 [8.5, 9.5]" in cells[4] and "kN" in cells[7] and "_N" not in text
-    assert "limit 150 °C" in verdict_text(report)
+    line = verdict_text(report)
+    assert "limit 150 °C" in line and "(exceedance rule, 64 drops)" in line
+    assert "(exceedance rule, 1 drop)" in verdict_text({**report, "samples": 1})
+    assert "the 1 drop carries no" in verdict_text({**report, "samples": 1, "governing": None})

@@ -518,10 +518,12 @@ def _metric_unit(name: str) -> str:
 def verdict_text(report: dict) -> str:
     """One line: ENSEMBLE PASS / FAIL, the rule and the governing check."""
     g = report["governing"]
+    n = report["samples"]
+    drops = f"{n} drop" if n == 1 else f"{n} drops"
     if g is None:
+        carry = "carries" if n == 1 else "carry"
         return (
-            f"ENSEMBLE: NO VERDICT — the {report['samples']} drops carry no assessment checks "
-            "(nothing was judged)"
+            f"ENSEMBLE: NO VERDICT — the {drops} {carry} no assessment checks (nothing was judged)"
         )
     where = f"{g['criterion']}" + (f" ({g['bearing']})" if g["bearing"] else "")
     lo, hi = g["p_exceed_ci"]
@@ -533,4 +535,4 @@ def verdict_text(report: dict) -> str:
         f"P95 {show(g['p95'])}{unit}, limit {show(g['limit'])}{unit}"
     )
     word = "PASS" if report["passed"] else "FAIL"
-    return f"ENSEMBLE {word} ({report['rule']} rule, {report['samples']} drops) — {tail}"
+    return f"ENSEMBLE {word} ({report['rule']} rule, {drops}) — {tail}"

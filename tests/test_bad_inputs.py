@@ -187,6 +187,8 @@ CLI_CELLS = [
     (["sweep", str(ZIP_STUDY), "--workers", "0"], "--workers = 0: a positive integer"),
     (["sweep", str(ZIP_STUDY), "--executor", "foo"], "--executor = 'foo': one of serial"),
     (["assess", "--executor", "foo"], "--executor = 'foo': one of serial"),
+    (["show", "--set", "rotor.mass=45 kg", "--set", "rotor.mass = 50 kg"],
+     "--set = 'rotor.mass': given twice ('rotor.mass=45 kg' and 'rotor.mass = 50 kg')"),
     (["show", "--set", "=45 kg"], "--set = '=45 kg': no field path before '='"),
     (["show", "--set", "rotor..mass=45"], "rotor..mass = 45: an empty name in the dotted path"),
 ]

@@ -111,9 +111,16 @@ def _checked_scenario(scenario: str, sets: list[str] | None):
 
 
 def _overrides(sets: list[str] | None) -> dict:
+    """The --set options as overrides; a field set twice is an error, not the last one silently."""
     from .scenario import parse_override
 
-    return dict(parse_override(s) for s in (sets or []))
+    out, given = {}, {}
+    for text in sets or []:
+        path, value = parse_override(text)
+        if path in out:
+            raise InputError("--set", path, f"given twice ({given[path]!r} and {text!r}); set each field once")
+        out[path], given[path] = value, text
+    return out
 
 
 def _version(value: bool):

@@ -335,7 +335,7 @@ def test_spread_table_shows_the_cli_units():
     """Temperatures in °C (not K) and pressures in MPa, one unit per row."""
     from rich.console import Console
 
-    from rotordrop.assess.ensemble import spread_table, verdict_text
+    from rotordrop.assess.ensemble import spread_rows, spread_table, verdict_text
 
     def row(criterion, unit, median, p95, worst, limit):
         return dict(
@@ -387,5 +387,11 @@ def test_spread_table_shows_the_cli_units():
     assert "9 [8.5, 9.5]" in cells[4] and "kN" in cells[7] and "_N" not in text
     line = verdict_text(report)
     assert "limit 150 °C" in line and "(exceedance rule, 64 drops)" in line
+    # a flag (whirl_runaway) reads yes / no against "= no", as in the run's verdict box
+    flag = {**row("whirl_runaway", "1", 0.0, 1.0, 1.0, 0.0), "p95_ci": (0.0, None), "sense": "max"}
+    half = {**flag, "median": 0.5, "p95_ci": (1.0, 1.0)}
+    _, rows = spread_rows({**report, "checks": [flag, half], "metrics": []})
+    assert rows[0][2:7] == ["no", "yes [no, yes]", "yes", "= no", ""]
+    assert rows[1][2:4] == ["0.5", "yes [yes, yes]"]  # a share of the drops stays a number
     assert "(exceedance rule, 1 drop)" in verdict_text({**report, "samples": 1})
     assert "the 1 drop carries no" in verdict_text({**report, "samples": 1, "governing": None})

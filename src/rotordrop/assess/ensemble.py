@@ -29,7 +29,7 @@ from ..studies.run import execute_study
 from ..studies.runner import atomic_write_text, to_jsonable
 from ..studies.spec import Axis, Case, RandomSpec, Study, _draw
 from ..studies.storage import CASES_FILE, read_records
-from .criteria import Check
+from .criteria import Check, is_flag
 
 __all__ = [
     "SPREAD_METRICS",
@@ -498,14 +498,26 @@ def _spread_cells(row: dict, unit: str, with_limit: bool = False) -> list[str]:
     lo, hi = row["p95_ci"]
     lo, hi = -math.inf if lo is None else lo, math.inf if hi is None else hi
     limit = row["limit"] if with_limit else None
-    show, name = _row_format(unit, [row["median"], row["p95"], lo, hi, row["worst"], limit])
+    flag = with_limit and is_flag(row)  # yes / no against "= no", as the run's verdict box
+    show, name = (
+        (_flag_word, "")
+        if flag
+        else _row_format(unit, [row["median"], row["p95"], lo, hi, row["worst"], limit])
+    )
     return [
         show(row["median"]),
         f"{show(row['p95'])} [{show(lo)}, {show(hi)}]",
         show(row["worst"]),
-        show(limit) if with_limit else "",
+        ("= no" if flag else show(limit)) if with_limit else "",
         name,
     ]
+
+
+def _flag_word(x) -> str:
+    """A flag's value over drops: no (0), yes (1, or an unbounded end), or a share (a median)."""
+    if x is None:
+        return "—"
+    return "no" if x <= 0 else "yes" if x >= 1 else f"{x:g}"
 
 
 def _metric_unit(name: str) -> str:

@@ -185,6 +185,14 @@ def test_the_html_report_of_an_ensemble_leads_with_its_verdict_and_spread(tmp_pa
         re.findall(r"<td[^>]*>(.*?)</td>", r) for r in re.findall(r"<tr>(.*?)</tr>", box, re.S)
     ]
     assert [c for c in cells if c] == rows  # the same cells as the terminal's table
+    # a torn or foreign ensemble.json: the page says what is wrong with it, and the cases follow
+    for text, says in (
+        ("{", "ensemble.json could not be read (Expecting property name"),
+        ('{"checks": []}', "ensemble.json has no &#39;confidence&#39;: not an ensemble"),
+    ):
+        (out / "ensemble.json").write_text(text)
+        page = write_report(out).read_text(encoding="utf-8")
+        assert says in page and 'id="study-main"' in page
 
 
 def test_a_failed_drop_counts_as_an_exceedance(tmp_path):

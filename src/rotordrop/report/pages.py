@@ -72,7 +72,7 @@ KEY_METRICS = (
 
 
 def run_context(directory: Path, notes: list[str]) -> dict:
-    summary, why = _read_summary(directory / "summary.json")
+    summary, why = _read_object(directory / "summary.json")
     ds, status, results_note, computed = _read_results(directory, summary is None)
     if summary is None:
         summary = computed if computed is not None else {}
@@ -100,8 +100,8 @@ def run_context(directory: Path, notes: list[str]) -> dict:
     }
 
 
-def _read_summary(path: Path) -> tuple[dict | None, str | None]:
-    """(summary.json's contents, None), or (None, why not) where it is missing or unreadable."""
+def _read_object(path: Path) -> tuple[dict | None, str | None]:
+    """(a JSON file's object, None), or (None, why not) where it is missing or unreadable."""
     if not path.is_file():
         return None, f"no {path.name} in this directory"
     summary = read_json(path)
@@ -419,7 +419,9 @@ def _ensemble(directory: Path) -> dict | None:
     path = directory / ENSEMBLE_FILE
     if not path.is_file():
         return None
-    report = read_json(path)
+    report, why = _read_object(path)
+    if report is None:
+        return {"error": why}
     try:
         head, rows = spread_rows(report)
         judged = report["governing"] is not None
@@ -431,8 +433,12 @@ def _ensemble(directory: Path) -> dict | None:
             "rows": rows,
             "state": ("pass" if report["passed"] else "fail") if judged else "none",
         }
-    except (KeyError, TypeError, ValueError) as exc:  # a damaged file should not stop the report
-        return {"error": f"{ENSEMBLE_FILE} could not be read: {exc!r}"}
+    except KeyError as exc:  # a damaged file should not stop the report
+        return {
+            "error": f"{ENSEMBLE_FILE} has no {exc.args[0]!r}: not an ensemble this rotordrop reads"
+        }
+    except (TypeError, ValueError) as exc:
+        return {"error": f"{ENSEMBLE_FILE} could not be read: {exc}"}
 
 
 def _study(path: Path, heading: str, anchor: str) -> dict:

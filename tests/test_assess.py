@@ -184,7 +184,12 @@ def test_governing_first_and_the_verdict_line():
         "orbit_ratio",
     ]
     assert block["governing"] == block["checks"][0] and block["passed"] is False
-    assert verdict_line(block) == "FAIL: hertz_pressure_outer 5317 MPa vs 4200 MPa (lower)"
+    # the governing check, and how many others fail: one line must not read as the only failure
+    assert verdict_line(block) == (
+        "FAIL: hertz_pressure_outer 5317 MPa vs 4200 MPa (lower); 1 other check fails"
+    )
+    three = assessment_block([*checks, Check("orbit_ratio", "lower", 1.6, 1.5, "1")])
+    assert verdict_line(three).endswith("(lower); 2 other checks fail")
     assert (
         verdict_line(assessment_block([Check("temperature_steel", "upper", 473.15, 423.15, "K")]))
         == "FAIL: temperature_steel 200 °C vs 150 °C (upper)"
@@ -263,7 +268,8 @@ def test_run_check_exit_status(tmp_path):
     )
     assert failing.exit_code == 3, failing.output
     last = failing.output.rstrip().splitlines()[-1]
-    assert last.startswith("FAIL: hertz_pressure_") and last.endswith("vs 1000 MPa (upper)")
+    assert last.startswith("FAIL: hertz_pressure_")
+    assert last.endswith("vs 1000 MPa (upper); 1 other check fails")
     unchecked = runner.invoke(
         app,
         ["run", *SHORT, "--out", str(tmp_path / "c"), "--set", "limits.hertz_pressure=1000 MPa"],
@@ -347,3 +353,10 @@ def test_a_failed_run_is_judged_on_its_valid_part():
 def test_a_raised_flag_is_named_without_numbers():
     block = assessment_block([Check("whirl_runaway", "upper", 1.0, 0.0, "1")])
     assert verdict_line(block) == "FAIL: whirl_runaway (upper)"
+    block = assessment_block(
+        [
+            Check("whirl_runaway", "upper", 1.0, 0.0, "1"),
+            Check("whirl_runaway", "lower", 1.0, 0.0, "1"),
+        ]
+    )
+    assert verdict_line(block) == "FAIL: whirl_runaway (upper); 1 other check fails"

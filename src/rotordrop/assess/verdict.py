@@ -102,20 +102,29 @@ def format_value(value, unit: str, size: float | None = None) -> str:
 
 def verdict_line(assessment: dict) -> str:
     """ "PASS", or "FAIL: <criterion> <value> vs <limit> (<bearing>)" of the governing check
-    ("FAIL: <criterion> (<bearing>)" for a flag such as whirl_runaway, whose limit is 0)."""
+    ("FAIL: <criterion> (<bearing>)" for a flag such as whirl_runaway, whose limit is 0), then
+    "; N other checks fail" where it is not the only failure."""
     g = assessment.get("governing")
     if assessment.get("passed"):
         return "PASS"
     if g is None:
         return "FAIL: nothing was checked"
     where = f" ({g['bearing']})" if g.get("bearing") else ""
+    others = sum(1 for c in assessment.get("checks", ()) if not c.get("passed")) - 1
+    tail = (
+        ""
+        if others < 1
+        else f"; {others} other check fails"
+        if others == 1
+        else f"; {others} other checks fail"
+    )
     if is_flag(g):
-        return f"FAIL: {g['criterion']}{where}"
+        return f"FAIL: {g['criterion']}{where}{tail}"
     size = max(
         (abs(v) for v in (g["value"], g["limit"]) if v is not None and math.isfinite(v)),
         default=0.0,
     )
     return (
         f"FAIL: {g['criterion']} {format_value(g['value'], g['unit'], size)} vs "
-        f"{format_value(g['limit'], g['unit'], size)}{where}"
+        f"{format_value(g['limit'], g['unit'], size)}{where}{tail}"
     )

@@ -146,13 +146,20 @@ def test_spindown_figure_has_a_regime_band_per_bearing():
 @pytest.mark.parametrize("width", [1, 2, 7, 24, 25, 300])
 def test_moving_mean_equals_numpy_convolve_same(width):
     """The whirl figure's window mean is numpy's 'same' convolution with a box, NaN windows
-    included, in O(n)."""
+    included, in O(n); near the ends it is the mean of the samples the window holds (padding
+    with zeros would pull the figure's last half-window towards no whirl)."""
     from rotordrop.plots.figures import moving_mean
 
     a = np.random.default_rng(width).normal(500.0, 50.0, 301)
     a[[40, 41, 200]] = np.nan
     expected = np.convolve(a, np.ones(width) / width, mode="same")
-    np.testing.assert_allclose(moving_mean(a, width), expected, rtol=1e-12, atol=1e-9)
+    inner = slice(width // 2, a.size - (width - 1) // 2)  # windows wholly inside the record
+    np.testing.assert_allclose(moving_mean(a, width)[inner], expected[inner], rtol=1e-12, atol=1e-9)
+    held = np.convolve(np.ones(a.size), np.ones(width), mode="same")  # samples in each window
+    means = np.convolve(np.nan_to_num(a), np.ones(width), mode="same") / held
+    finite = np.isfinite(expected)
+    np.testing.assert_allclose(moving_mean(a, width)[finite], means[finite], rtol=1e-12)
+    np.testing.assert_allclose(moving_mean(np.full(50, 0.58), width), 0.58, rtol=1e-12)
 
 
 def test_whirl_rate_read_in_chunks_equals_the_whole_record(tmp_path):

@@ -294,16 +294,17 @@ def plot_housing_force(ds: xr.Dataset) -> Figure:
 
 
 def moving_mean(a: np.ndarray, width: int) -> np.ndarray:
-    """`numpy.convolve(a, ones(width) / width, mode="same")` (samples beyond the ends count as
-    0; a window with a NaN is NaN) from cumulative sums: O(n), where the convolution is
-    O(n · width) (the whirl figure's windows are 1 % of the run: 30 000 samples for 50 min)."""
+    """`numpy.convolve(a, ones(width) / width, mode="same")` where the window lies inside the
+    record, the mean of the samples it holds near the ends (not zeros); a window with a NaN is
+    NaN. From cumulative sums: O(n), where the convolution is O(n · width) (the whirl figure's
+    windows are 1 % of the run: 30 000 samples for 50 min)."""
     n = a.size
     bad = ~np.isfinite(a)
     total = np.concatenate(([0.0], np.cumsum(np.where(bad, 0.0, a))))
     nans = np.concatenate(([0], np.cumsum(bad)))
     i = np.arange(n)
     hi, lo = np.minimum(n, i + (width - 1) // 2 + 1), np.maximum(0, i - width // 2)
-    out = (total[hi] - total[lo]) / width
+    out = (total[hi] - total[lo]) / (hi - lo)
     out[nans[hi] > nans[lo]] = np.nan
     return out
 

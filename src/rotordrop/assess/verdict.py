@@ -111,13 +111,11 @@ def verdict_line(assessment: dict) -> str:
         return "FAIL: nothing was checked"
     where = f" ({g['bearing']})" if g.get("bearing") else ""
     others = sum(1 for c in assessment.get("checks", ()) if not c.get("passed")) - 1
-    tail = (
-        ""
-        if others < 1
-        else f"; {others} other check fails"
-        if others == 1
-        else f"; {others} other checks fail"
-    )
+    tail = ""
+    if others == 1:
+        tail = "; 1 other check fails"
+    elif others > 1:
+        tail = f"; {others} other checks fail"
     if is_flag(g):
         return f"FAIL: {g['criterion']}{where}{tail}"
     size = max(

@@ -104,13 +104,13 @@ def _read_object(path: Path) -> tuple[dict | None, str | None]:
     """(a JSON file's object, None), or (None, why not) where it is missing or unreadable."""
     if not path.is_file():
         return None, f"no {path.name} in this directory"
-    summary = read_json(path)
+    data = read_json(path)
     unreadable = f"{path.name} could not be read"
-    if not isinstance(summary, dict):
+    if not isinstance(data, dict):
         return None, f"{path.name} holds no JSON object"
-    if unreadable in summary:
-        return None, f"{unreadable} ({summary[unreadable]})"
-    return summary, None
+    if unreadable in data:
+        return None, f"{unreadable} ({data[unreadable]})"
+    return data, None
 
 
 def _read_results(directory: Path, want_summary: bool):

@@ -153,6 +153,10 @@ def test_sweep_without_out_writes_runs_study_name(tmp_path, monkeypatch):
     assert res.exit_code == 0, res.output
     recs = read_records(tmp_path / "runs" / "tiny_sweep_1" / "cases.jsonl")
     assert [r["status"] for r in recs.values()] == ["ok"]
+    # again into the same directory: the option that chose it is named, as the user typed it
+    res = CliRunner().invoke(app, ["sweep", str(p), "--executor", "serial"])
+    assert res.exit_code == 2 and res.output.startswith("error: --out = '")
+    assert "tiny_sweep_1': already holds a study with finished cases; pass --resume" in res.output
 
 
 def test_ctrl_c_in_a_sweep_says_what_is_kept_and_how_to_go_on(tmp_path, monkeypatch):

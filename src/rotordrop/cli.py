@@ -79,7 +79,7 @@ def _loading():
 
 #: the Python arguments the commands' options set, named in an error as the user typed them
 OPTION_OF = {"executor": "--executor", "workers": "--workers", "scheduler": "--scheduler",
-             "axial_N": "--axial", "radial_N": "--radial", "arrangement": "--pair"}
+             "out_dir": "--out", "axial_N": "--axial", "radial_N": "--radial", "arrangement": "--pair"}
 
 
 def _user_errors(fn):

@@ -50,6 +50,14 @@ def is_flag(check: dict) -> bool:
     )
 
 
+def flag_text(x) -> str:
+    """A flag's value in words: no (0), yes (1, or an unbounded end of an interval), or a share
+    of drops (an ensemble's median between the two); — for none."""
+    if x is None:
+        return "—"
+    return "no" if x <= 0 else "yes" if x >= 1 else f"{x:g}"
+
+
 def governing(checks: list[Check]) -> list[Check]:
     """The checks ordered worst first: failures before passes, smallest margin first (an unknown
     value counts as a failure)."""

@@ -29,7 +29,7 @@ from ..studies.run import execute_study
 from ..studies.runner import atomic_write_text, to_jsonable
 from ..studies.spec import Axis, Case, RandomSpec, Study, _draw
 from ..studies.storage import CASES_FILE, read_records
-from .criteria import Check, is_flag
+from .criteria import Check, flag_text, is_flag
 
 __all__ = [
     "SPREAD_METRICS",
@@ -500,7 +500,7 @@ def _spread_cells(row: dict, unit: str, with_limit: bool = False) -> list[str]:
     limit = row["limit"] if with_limit else None
     flag = with_limit and is_flag(row)  # yes / no against "= no", as the run's verdict box
     show, name = (
-        (_flag_word, "")
+        (flag_text, "")
         if flag
         else _row_format(unit, [row["median"], row["p95"], lo, hi, row["worst"], limit])
     )
@@ -511,13 +511,6 @@ def _spread_cells(row: dict, unit: str, with_limit: bool = False) -> list[str]:
         ("= no" if flag else show(limit)) if with_limit else "",
         name,
     ]
-
-
-def _flag_word(x) -> str:
-    """A flag's value over drops: no (0), yes (1, or an unbounded end), or a share (a median)."""
-    if x is None:
-        return "—"
-    return "no" if x <= 0 else "yes" if x >= 1 else f"{x:g}"
 
 
 def _metric_unit(name: str) -> str:

@@ -12,7 +12,7 @@ import numpy as np
 import xarray as xr
 
 from rotordrop.analysis import metrics as analysis_metrics
-from rotordrop.assess.criteria import is_flag
+from rotordrop.assess.criteria import flag_text, is_flag
 from rotordrop.assess.verdict import verdict_line
 from rotordrop.display import number_warnings, stopped_label, title
 from rotordrop.studies.storage import JSON_LIST
@@ -211,7 +211,7 @@ def _check_row(check: dict, governing: bool) -> dict:
     return {
         "criterion": str(check.get("criterion", "")).replace("_", " "),
         "bearing": check.get("bearing") or "—",
-        "value": format_number(bool(value), "") if flag and value is not None else text(value),
+        "value": flag_text(value) if flag and value is not None else text(value),
         "limit": "no" if flag else text(limit),
         "sense": "=" if flag else "≥" if check.get("sense") == "min" else "≤",
         "margin": _margin_text(margin),
